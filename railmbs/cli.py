@@ -110,9 +110,13 @@ def _progress_bar(desc: str):
     return bar, update
 
 
-def _track_check(track: str) -> None:
-    if track.strip().lower() != "straight":
-        _fail(f"--track {track!r}: only straight track is available so far (curves come with the track module)")
+def _route(track: str):
+    from .track import RouteError, parse_track
+
+    try:
+        return parse_track(track)
+    except RouteError as exc:
+        _fail(str(exc))
 
 
 def _load(target: str, params: list[str]):
@@ -128,7 +132,8 @@ def _load(target: str, params: list[str]):
 @app.command("critical")
 def critical(
     target: str = typer.Argument(..., help="builder script FILE[:NAME], e.g. vehicles/cooperrider.py:truck"),
-    track: str = typer.Option("straight", help="track: 'straight' (curves: not yet)"),
+    track: str = typer.Option("straight", help="'straight', a constant curve 'curve:R=1800,h=0.045' (R, h in m) "
+                              "or a curve entry 'entry:R=1800,h=0.045,ST=500,TC=100,CC=500' (lengths in m)"),
     method: str = typer.Option("continuation", help="continuation, ramping or sweep"),
     v_min: float = typer.Option(20.0, "--v-min", help="lowest speed searched (m/s)"),
     v_max: float = typer.Option(160.0, "--v-max", help="highest speed of the eigenvalue scan (m/s)"),
@@ -145,7 +150,7 @@ def critical(
     from .engine import assemble
     from .stability import CriticalSpeedOptions, linear_critical_speed, nonlinear_critical_speed
 
-    _track_check(track)
+    route = _route(track)
     if method not in ("continuation", "ramping", "sweep"):
         _fail(f"--method must be continuation, ramping or sweep, got {method!r}")
     try:
@@ -153,8 +158,11 @@ def critical(
     except ValueError as exc:
         _fail(str(exc))
     veh = _load(target, param)
-    typer.echo(f"railmbs {__version__}: {veh.name} on straight track")
-    model = assemble(veh, v_min)
+    typer.echo(f"railmbs {__version__}: {veh.name} on {track}")
+    try:
+        model = assemble(veh, v_min, route=route)
+    except RuntimeError as exc:
+        _fail(f"no stationary state on {track} at {v_min} m/s: {exc}")
     lin = linear_critical_speed(model, v_min, v_max, n=max(10, int((v_max - v_min) / 5) + 1))
     typer.echo(f"linear: {lin.message}")
     if png is not None:
@@ -167,7 +175,7 @@ def critical(
     bar.close()
     res.run["target"] = target
     res.run["params"] = param
-    res.run["track"] = "straight"
+    res.run["track"] = track
     typer.echo(critical_summary(veh.name, lin, res))
     if json_out is not None:
         res.to_json(json_out)
@@ -199,7 +207,8 @@ def critical_summary(name: str, lin, res) -> str:
 @app.command("bifurcation")
 def bifurcation(
     target: str = typer.Argument(..., help="builder script FILE[:NAME]"),
-    track: str = typer.Option("straight", help="track: 'straight' (curves: not yet)"),
+    track: str = typer.Option("straight", help="'straight', a constant curve 'curve:R=1800,h=0.045' (R, h in m) "
+                              "or a curve entry 'entry:R=1800,h=0.045,ST=500,TC=100,CC=500' (lengths in m)"),
     v_min: float = typer.Option(20.0, "--v-min", help="lowest speed (m/s)"),
     v_max: float = typer.Option(160.0, "--v-max", help="highest speed (m/s)"),
     v_start: float | None = typer.Option(None, "--v-start", help="start of the periodic branch (m/s)"),
@@ -215,9 +224,9 @@ def bifurcation(
     from .stability import CriticalSpeedOptions
     from .stability.bifurcation import bifurcation_diagram
 
-    _track_check(track)
+    route = _route(track)
     veh = _load(target, param)
-    model = assemble(veh, v_min)
+    model = assemble(veh, v_min, route=route)
     bar, update = _progress_bar("branch")
     d = bifurcation_diagram(model, v_min, v_max, speed_step, CriticalSpeedOptions(t_run=t_run, v_min=v_min),
                             v_start=v_start, progress=update)

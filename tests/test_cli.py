@@ -52,11 +52,32 @@ def test_critical_command_writes_json_csv_and_plot(tmp_path):
     assert (tmp_path / "rl.png").stat().st_size > 1000
 
 
+def test_critical_command_in_a_curve(tmp_path):
+    """The command runs in a constant curve: eigenvalues about the stationary curving state at every
+    speed and a continuation from 130 m/s. The S1002 wheelset's curving state sits next to the
+    contact jump, where a small high-frequency mode (about 40 Hz) loses stability near 39 m/s; the
+    hunting search in curves is not validated against a reference yet (see the closing note)."""
+    out = tmp_path / "curve.json"
+    res = runner.invoke(app, ["critical", "vehicles/cooperrider.py:wheelset", "--track", "curve:R=1800,h=0.052",
+                              "--v-start", "130", "--resolution", "5", "--speed-step", "20", "--t-run", "2",
+                              "--v-max", "150", "--json", str(out)])
+    assert res.exit_code == 0, res.output
+    import json
+
+    d = json.loads(out.read_text())
+    assert d["run"]["track"] == "curve:R=1800,h=0.052"
+    assert d["status"] in ("converged", "not_found") and d["message"]
+    assert 20.0 < d["v_linear"] < 150.0
+    print(f"wheelset in R = 1800 m: v_lin {d['v_linear']:.2f}, v_n {d['v_nonlinear']} m/s ({d['status']})")
+
+
 def test_critical_command_rejects_bad_input():
     res = runner.invoke(app, ["critical", "vehicles/cooperrider.py:nosuch"])
     assert res.exit_code == 2 and "has no vehicle 'nosuch'" in res.output
-    res = runner.invoke(app, ["critical", "vehicles/cooperrider.py:wheelset", "--track", "curve:R=1800,h=0.045"])
-    assert res.exit_code == 2 and "only straight track" in res.output
+    res = runner.invoke(app, ["critical", "vehicles/cooperrider.py:wheelset", "--track", "curve:h=0.045"])
+    assert res.exit_code == 2 and "give the radius R (m)" in res.output
+    res = runner.invoke(app, ["critical", "vehicles/cooperrider.py:wheelset", "--track", "curve:R=-5"])
+    assert res.exit_code == 2 and "radius must be a positive number (m)" in res.output
     res = runner.invoke(app, ["critical", "vehicles/cooperrider.py:wheelset", "--param", "mass=3"])
     assert res.exit_code == 2 and "takes no parameter" in res.output
 

@@ -4,8 +4,9 @@ The only package of railmbs that imports Exudyn.
 """
 
 from .model import Model, assemble
-from .solve import LinearModel, Trajectory, accelerations, linearise, simulate, static_equilibrium
+from .solve import LinearModel, Trajectory, accelerations, linearise, simulate, static_equilibrium, steady_state
 from .wheelrail import ContactState, SpeedProgram, WheelRailElement
 
 __all__ = ["ContactState", "LinearModel", "Model", "SpeedProgram", "Trajectory", "WheelRailElement",
-           "accelerations", "assemble", "linearise", "simulate", "static_equilibrium"]
+           "accelerations", "assemble", "linearise", "simulate", "static_equilibrium",
+           "steady_state"]

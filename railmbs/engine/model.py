@@ -20,7 +20,9 @@ import numpy as np
 from exudyn.itemInterface import (
     CartesianSpringDamper,
     CoordinateConstraint,
+    LoadForceVector,
     LoadMassProportional,
+    LoadTorqueVector,
     MarkerBodyMass,
     MarkerBodyPosition,
     MarkerBodyRigid,
@@ -33,7 +35,9 @@ from exudyn.itemInterface import (
     SensorNode,
 )
 
+from ..track.route import Route
 from ..vehicle.specs import COORDINATES, GROUND, BumpStop, DryFrictionDamper, VehicleSpec, Wheelset
+from .trackframe import TrackSampler, frame_loads
 from .wheelrail import SpeedProgram, WheelRailElement
 
 
@@ -53,6 +57,7 @@ class Model:
     free: np.ndarray
     elements: dict
     speed: SpeedProgram
+    route: Route | None = None
     equilibrium: np.ndarray | None = None
     equilibrium_velocity: np.ndarray | None = None
     info: dict = field(default_factory=dict)
@@ -72,11 +77,35 @@ class Model:
         except ValueError:
             raise KeyError(f"no coordinate {name!r}; coordinates: {', '.join(self.coordinate_names)}") from None
 
-    def set_speed(self, v0: float, accel: float = 0.0, t0: float = 0.0) -> None:
-        """Speed program V(t) = v0 + accel (t - t0) (m/s, m/s^2), without rebuilding the model."""
+    def set_speed(self, v0: float, accel: float = 0.0, t0: float = 0.0, position: float | None = None) -> None:
+        """Speed program V(t) = v0 + accel (t - t0) (m/s, m/s^2), without rebuilding the model;
+        ``position``: route position (m) of the vehicle reference point at t0 (default: unchanged)."""
         if not (v0 > 0 and np.isfinite(v0)):
             raise ValueError(f"speed v0 must be positive (m/s), got {v0}")
         self.speed.v0, self.speed.accel, self.speed.t0 = float(v0), float(accel), float(t0)
+        if position is not None:
+            if not np.isfinite(position):
+                raise ValueError(f"position must be finite (m), got {position}")
+            self.speed.s0 = float(position)
+
+    @property
+    def position(self) -> float:
+        """Route position (m) of the vehicle reference point at the start of the next run."""
+        return self.speed.s0
+
+    def track_is_curved(self, position: float | None = None) -> bool:
+        """True when the track under any body at route ``position`` (m; default the current one) has
+        curvature or cant."""
+        if self.route is None:
+            return False
+        s = self.position if position is None else position
+        xs = np.array([b.position[0] for b in self.vehicle.bodies]) + s
+        return bool(np.any(self.route.curvature(xs) != 0) or np.any(self.route.cant(xs) != 0))
+
+    @property
+    def curved(self) -> bool:
+        """True when the model runs on a route with curvature or cant somewhere."""
+        return self.route is not None and not self.route.is_straight
 
     def state_vector(self, q=None, v=None) -> np.ndarray:
         """Full state [q, qdot] (length 2 n) from optional q and v (default: the steady state)."""
@@ -113,26 +142,46 @@ def _axial_user_function(element):
     return uf
 
 
-def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool = True) -> Model:
-    """Build the Exudyn model of ``vehicle`` at initial speed ``speed`` (m/s).
+def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool = True, route: Route | None = None,
+             position: float = 0.0) -> Model:
+    """Build the Exudyn model of ``vehicle`` at initial speed ``speed`` (m/s) on ``route`` (default:
+    straight track), its reference point (x = 0) at route position ``position`` (m).
 
     With elastic normal contact, the static equilibrium under gravity is solved and stored in
     ``Model.equilibrium`` (the model starts from it); with kinematic contact the nominal position
-    is the equilibrium.
+    is the equilibrium on straight track. Where the track under the vehicle is curved or canted,
+    the equilibrium is the stationary curving state there (:func:`~railmbs.engine.steady_state`).
     """
+    if route is not None and not isinstance(route, Route):
+        raise TypeError(f"route must be a railmbs.track.Route, got {type(route).__name__}")
+    curved = route is not None and not route.is_straight
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
     ground = mbs.AddObject(ObjectGround())
     gnode = mbs.AddNode(NodePointGround())
     gmarker = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=gnode, coordinate=0))
-    prog = SpeedProgram(float(speed))
+    prog = SpeedProgram(float(speed), s0=float(position))
+    samplers = {}
+
+    def sampler(offset: float) -> TrackSampler:
+        if offset not in samplers:
+            samplers[offset] = TrackSampler(route, offset)
+        return samplers[offset]
+
     nodes, bodies, names = {}, {}, []
     for b in vehicle.bodies:
         n = mbs.AddNode(NodeRigidBodyRxyz(referenceCoordinates=list(b.position) + [0.0, 0.0, 0.0]))
         o = mbs.AddObject(ObjectRigidBody(mass=b.mass, inertia=list(b.inertia) + [0.0, 0.0, 0.0], nodeNumber=n))
         nodes[b.name], bodies[b.name] = n, o
         names += [f"{b.name}.{c}" for c in COORDINATES]
-        if vehicle.gravity:
+        if curved:  # gravity in the canted frame, centrifugal and yaw-acceleration loads
+            force, torque = frame_loads(sampler(b.position[0]), prog, b.mass, b.inertia[2], vehicle.gravity)
+            mbs.AddLoad(LoadForceVector(markerNumber=mbs.AddMarker(MarkerBodyPosition(bodyNumber=o)),
+                                        loadVectorUserFunction=force))
+            if "yaw" in b.free:
+                mbs.AddLoad(LoadTorqueVector(markerNumber=mbs.AddMarker(MarkerBodyRigid(bodyNumber=o)),
+                                             loadVectorUserFunction=torque))
+        elif vehicle.gravity:
             mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=o)),
                                              loadVector=[0.0, 0.0, -vehicle.gravity]))
     held = []
@@ -187,6 +236,9 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
     for ws in vehicle.wheelsets:
         el = WheelRailElement(ws, vehicle.contact, vehicle.creep, vehicle.normal, vehicle.static_wheel_load, prog)
         el.free_mask = tuple(0.0 if f"{ws.name}.{c}" in held else 1.0 for c in COORDINATES)
+        el.gravity = vehicle.gravity
+        if curved:
+            el.track = sampler(ws.position[0])
         mg = mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground, localPosition=list(ws.position)))
         mw = mbs.AddMarker(MarkerBodyRigid(bodyNumber=bodies[ws.name], localPosition=[0.0, 0.0, 0.0]))
         mbs.AddObject(RigidBodySpringDamper(markerNumbers=[mg, mw], springForceTorqueUserFunction=el.user_function))
@@ -199,11 +251,13 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
     mbs.Assemble()
     held_set = set(held)
     free_idx = np.array([i for i, nm in enumerate(names) if nm not in held_set], dtype=int)
-    model = Model(vehicle, SC, mbs, nodes, tuple(names), free_idx, elements, prog, info={"sensors": sensors})
-    if vehicle.normal == "elastic" and find_equilibrium:
-        from .solve import static_equilibrium
+    model = Model(vehicle, SC, mbs, nodes, tuple(names), free_idx, elements, prog, route=route,
+                  info={"sensors": sensors})
+    from .solve import static_equilibrium, steady_state
 
+    model.equilibrium = np.zeros(len(names))
+    if vehicle.normal == "elastic" and find_equilibrium:
         model.equilibrium, model.equilibrium_velocity = static_equilibrium(model)
-    else:
-        model.equilibrium = np.zeros(len(names))
+    if curved and find_equilibrium and model.track_is_curved():
+        model.equilibrium, model.equilibrium_velocity = steady_state(model)
     return model

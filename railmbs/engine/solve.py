@@ -27,6 +27,7 @@ def _set_state(model: Model, x: np.ndarray) -> None:
     for cfg in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
         sd.SetODE2Coordinates(list(x[:n]), configuration=cfg)
         sd.SetODE2Coordinates_t(list(x[n:]), configuration=cfg)
+        sd.SetTime(0.0, cfg)  # user functions see t = 0, i.e. the speed program's start (v0, s0)
 
 
 def _matrices(model: Model, ss) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -41,39 +42,83 @@ def static_equilibrium(model: Model, tol: float = 1e-10, max_iter: int = 30) -> 
     equilibrium under gravity and the steady spin rates of the wheelsets (rad/s; non-zero when a
     wheel runs on two points of different radius).
 
-    Newton's method on the free coordinates except the spins (they have no stiffness), with Exudyn's
-    linearised stiffness matrix, alternating with a Newton step on the spin rates (creep damping).
+    Starts with every body lowered onto rigid contact; see :func:`steady_state` for the method.
     Returns (q, v) for all coordinates; raises ``RuntimeError`` if it does not converge."""
-    n = model.n_coordinates
-    spins = np.array(sorted(model.index(f"{w.name}.pitch") for w in model.vehicle.wheelsets), dtype=int)
-    spins = np.array([i for i in spins if i in set(model.free)], dtype=int)
-    f = np.array([i for i in model.free if i not in set(spins)], dtype=int)
-    q = np.zeros(n)
-    v = np.zeros(n)
+    q = np.zeros(model.n_coordinates)
     # start with every body lowered onto rigid contact (plus 10 um) so the contact stiffness is active
     z0 = min((el.rigid_contact_height() for el in model.elements.values()), default=0.0) - 1e-5
+    free = set(model.free)
     for b in model.vehicle.bodies:
         i = model.index(f"{b.name}.z")
-        if i in set(model.free):
+        if i in free:
             q[i] = z0
+    return _newton(model, q, np.zeros(model.n_coordinates), tol, max_iter)
+
+
+def steady_state(model: Model, speed: float | None = None, position: float | None = None,
+                 state: np.ndarray | None = None, tol: float = 1e-10,
+                 max_iter: int = 40) -> tuple[np.ndarray, np.ndarray]:
+    """Stationary state at constant ``speed`` (m/s) with the vehicle's reference point at route
+    ``position`` (m; defaults: the model's current speed and position): on straight track the static
+    equilibrium, in a circular curve the stationary curving state (the quasi-static curving position
+    comes out of the equations, it is not imposed).
+
+    Newton's method on the free coordinates except the wheelset spins (they have no stiffness) and on
+    the spin rates, with Exudyn's linearised stiffness and damping matrices, starting from ``state``
+    (default: the model's equilibrium). With real profiles several stationary states can exist near
+    the contact jump; ``state`` chooses the one reached (e.g. a run's final state). In a transition the result
+    is the state the vehicle would keep if the track stayed as it is at ``position``."""
+    model.set_speed(model.speed.v0 if speed is None else speed, 0.0, 0.0, position)
+    x = model.state_vector() if state is None else np.asarray(state, float)
+    n = model.n_coordinates
+    return _newton(model, x[:n].copy(), x[n:].copy(), tol, max_iter)
+
+
+def _newton(model: Model, q: np.ndarray, v: np.ndarray, tol: float, max_iter: int) -> tuple[np.ndarray, np.ndarray]:
+    """Damped Newton on the residual forces of the free coordinates (spin rates as unknowns for the
+    spin coordinates); steps are halved until the residual norm decreases (contact geometry of
+    real profiles is strongly nonlinear near the centred position)."""
+    free = set(model.free)
+    spins = np.array(sorted(i for i in (model.index(f"{w.name}.pitch") for w in model.vehicle.wheelsets)
+                            if i in free), dtype=int)
+    f = np.array([i for i in model.free if i not in set(spins)], dtype=int)
+    rows = np.concatenate([f, spins])
+    v = v.copy()
+    rest = np.ones(model.n_coordinates, bool)
+    rest[spins] = False
+    v[rest] = 0.0
     ss = _settings(model)
-    step = np.inf
-    for _ in range(max_iter):
+
+    def residual(q, v):
         x = np.concatenate([q, v])
         _set_state(model, x)
-        M, K, D = _matrices(model, ss)
-        force = M @ accelerations(model, x)  # generalised forces
-        dq = np.linalg.solve(K[np.ix_(f, f)], force[f])
-        q[f] += dq
-        step = float(np.max(np.abs(dq)))
-        if spins.size:
-            dv = np.linalg.solve(D[np.ix_(spins, spins)], force[spins])
-            v[spins] += dv
-            step = max(step, float(np.max(np.abs(dv))) * 1e-3)
+        M = _matrices(model, ss)[0] if residual.M is None else residual.M
+        residual.M = M
+        return (M @ accelerations(model, x))[rows]  # generalised forces
+
+    residual.M = None
+    step = np.inf
+    r = residual(q, v)
+    for _ in range(max_iter):
+        _set_state(model, np.concatenate([q, v]))
+        _, K, D = _matrices(model, ss)
+        # F(q + dq, v + dv) ~ F - K dq - D dv
+        J = np.hstack([K[np.ix_(rows, f)], D[np.ix_(rows, spins)]])
+        d = np.linalg.solve(J, r)
+        norm0 = float(np.linalg.norm(r))
+        for _halving in range(12):
+            q_new, v_new = q.copy(), v.copy()
+            q_new[f] += d[:f.size]
+            v_new[spins] += d[f.size:]
+            r_new = residual(q_new, v_new)
+            if np.all(np.isfinite(r_new)) and np.linalg.norm(r_new) < norm0 or norm0 == 0.0:
+                break
+            d *= 0.5
+        q, v, r = q_new, v_new, r_new
+        step = max(float(np.max(np.abs(d[:f.size]))), float(np.max(np.abs(d[f.size:]), initial=0.0)) * 1e-3)
         if step < tol:
             return q, v
-    raise RuntimeError(f"static equilibrium under gravity not found in {max_iter} Newton steps "
-                       f"(last correction {step:.3g} m)")
+    raise RuntimeError(f"steady state not found in {max_iter} Newton steps (last correction {step:.3g} m)")
 
 
 def accelerations(model: Model, state: np.ndarray) -> np.ndarray:
@@ -156,7 +201,8 @@ class Trajectory:
     """Result of :func:`simulate`.
 
     ``t`` (s); ``q``, ``v``: coordinates and velocities (m, rad, m/s, rad/s) of all coordinates, rows
-    per output time, columns by ``names``; ``contact``: per wheelset a dict of arrays
+    per output time, columns by ``names``; ``speed`` (m/s) and route ``position`` (m) of the vehicle
+    reference point per output time; ``contact``: per wheelset a dict of arrays
     (``normal_left``/``_right`` N, ``creepage_*``, ``lateral_*`` N, ``y_over_q_*``, ``angle_*`` rad,
     ``rail_y_*`` m); ``status`` in ``completed``, ``derailed``, ``failed`` and a human ``message``;
     ``final_state`` continues a run; ``run`` describes it (speeds, tolerances, versions).
@@ -170,6 +216,7 @@ class Trajectory:
     message: str
     final_state: np.ndarray
     speed: np.ndarray
+    position: np.ndarray | None = None
     contact: dict = field(default_factory=dict)
     run: dict = field(default_factory=dict)
 
@@ -186,8 +233,10 @@ class Trajectory:
 
 def simulate(model: Model, t_end: float, state: np.ndarray | None = None, speed: float | None = None,
              accel: float = 0.0, rtol: float = 1e-6, atol: float = 1e-8, output_step: float = 0.01,
-             max_step: float = 0.01, y_over_q_limit: float | None = None) -> Trajectory:
-    """Integrate from ``state`` (default: equilibrium) over ``t_end`` (s) at speed V(t) = speed + accel t.
+             max_step: float = 0.01, y_over_q_limit: float | None = None,
+             position: float | None = None) -> Trajectory:
+    """Integrate from ``state`` (default: equilibrium) over ``t_end`` (s) at speed V(t) = speed + accel t,
+    starting at route ``position`` (m; default: where the previous run ended, 0 for a new model).
 
     Explicit adaptive DOPRI5 with relative/absolute tolerances ``rtol``/``atol``; ``max_step`` (s)
     caps the step. The run stops as ``derailed`` when a wheelset leaves its contact table (flange
@@ -198,7 +247,8 @@ def simulate(model: Model, t_end: float, state: np.ndarray | None = None, speed:
         raise ValueError(f"t_end must be positive (s), got {t_end}")
     if speed is None:
         speed = model.speed.v0
-    model.set_speed(speed, accel, 0.0)
+    model.set_speed(speed, accel, 0.0, position)
+    s_start = model.position
     x0 = model.state_vector() if state is None else np.asarray(state, float)
     n = model.n_coordinates
     if x0.shape != (2 * n,):
@@ -218,12 +268,12 @@ def simulate(model: Model, t_end: float, state: np.ndarray | None = None, speed:
     ss.solution.sensors.writePeriod = output_step
     derailed = []
 
-    limits = [(model.index(f"{name}.y"), el.y_range) for name, el in model.elements.items() if el.y_range]
+    limits = [(model.index(f"{name}.y"), el.y_range, el) for name, el in model.elements.items() if el.y_range]
 
     def prestep(mbs, t):
         q = mbs.systemData.GetODE2Coordinates()
-        for i, (lo, hi) in limits:
-            if not lo <= q[i] <= hi:
+        for i, (lo, hi), el in limits:
+            if not lo <= el.relative_y(t, q[i]) <= hi:
                 derailed.append(t)
                 return False
         return True
@@ -245,14 +295,17 @@ def simulate(model: Model, t_end: float, state: np.ndarray | None = None, speed:
     if t.size == 0 or t[0] > 0:
         t, q, v = np.concatenate([[0.0], t]), np.vstack([x0[:n], q]), np.vstack([x0[n:], v])
     traj = Trajectory(t, q, v, model.coordinate_names, status, message,
-                      np.concatenate([q[-1], v[-1]]), np.array([model.speed(tt) for tt in t]))
+                      np.concatenate([q[-1], v[-1]]), np.array([model.speed(tt) for tt in t]),
+                      position=np.array([model.speed.distance(tt) for tt in t]))
     traj.contact = contact_history(model, traj)
+    model.speed.s0 = float(traj.position[-1])  # a later run continues along the route
     if y_over_q_limit is not None:
         worst = max((float(np.max(c["y_over_q_left"].max(initial=0), c["y_over_q_right"].max(initial=0)))
                      for c in traj.contact.values()), default=0.0)
         if worst > y_over_q_limit:
             traj.message += f"; Y/Q reached {worst:.2f} > {y_over_q_limit:.2f}"
-    traj.run = {"t_end_s": t_end, "speed_m_s": speed, "accel_m_s2": accel, "rtol": rtol, "atol": atol,
+    traj.run = {"t_end_s": t_end, "speed_m_s": speed, "accel_m_s2": accel, "position_m": s_start,
+                "route": repr(model.route) if model.route is not None else "straight", "rtol": rtol, "atol": atol,
                 "max_step_s": max_step, "solver": "Exudyn DOPRI5", "railmbs": __version__,
                 "exudyn": exu.config.Version()}
     return traj

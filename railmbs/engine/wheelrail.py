@@ -91,18 +91,42 @@ def _contact_slots(table, side: str, single: bool = False) -> list[dict]:
 
 
 
+def _to_frame(v, psi: float, phi: float) -> list:
+    """Vector in the local track axes (rolled by phi, yawed by psi relative to the vehicle frame)
+    expressed in the vehicle frame."""
+    c, s = math.cos(phi), math.sin(phi)
+    x, y, z = v[0], c * v[1] - s * v[2], s * v[1] + c * v[2]
+    c, s = math.cos(psi), math.sin(psi)
+    return [c * x - s * y, s * x + c * y, z]
+
+
 @dataclass
 class SpeedProgram:
-    """Vehicle speed V(t) = v0 + accel * (t - t0) in m/s (accel in m/s^2), held above ``v_min``."""
+    """Vehicle speed V(t) = v0 + accel * (t - t0) in m/s (accel in m/s^2), held above ``v_min``,
+    and the route position s(t) (m) of the vehicle reference point, ``s0`` at t0."""
 
     v0: float
     accel: float = 0.0
     t0: float = 0.0
     v_min: float = 0.1
+    s0: float = 0.0
 
     def __call__(self, t: float) -> float:
         v = self.v0 + self.accel * (t - self.t0)
         return v if v > self.v_min else self.v_min
+
+    def acceleration(self, t: float) -> float:
+        """dV/dt (m/s^2)."""
+        return self.accel if self.v0 + self.accel * (t - self.t0) > self.v_min else 0.0
+
+    def distance(self, t: float) -> float:
+        """Route position s(t) (m)."""
+        dt = t - self.t0
+        v = self.v0 + self.accel * dt
+        if v >= self.v_min or self.accel == 0.0:
+            return self.s0 + self.v0 * dt + 0.5 * self.accel * dt * dt
+        t_min = (self.v_min - self.v0) / self.accel  # speed reached v_min here and stays there
+        return self.s0 + self.v0 * t_min + 0.5 * self.accel * t_min * t_min + self.v_min * (dt - t_min)
 
 
 @dataclass
@@ -149,10 +173,13 @@ class WheelRailElement:
     out_of_table: bool = False
     free_mask: tuple = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
     y_range: tuple | None = None
+    track: object = None  # TrackSampler on a curved route, None on straight track
+    gravity: float = 9.81
 
     def __post_init__(self) -> None:
         ws = self.wheelset
         self._Iy = ws.inertia[1]
+        self._load_factor = 1.0
         if isinstance(self.contact, ConicalContact):
             self.r_centre = ws.r0
         elif isinstance(self.contact, TableContact):
@@ -266,6 +293,20 @@ class WheelRailElement:
         creepages and creep forces of its most loaded point), or with ``record=False`` just
         (force, moment) lists."""
         V = self.speed(t)
+        # track under the wheelset: its position, heading, cant and their rates in the vehicle frame
+        kap = 0.0
+        frame_rate = (0.0, 0.0)
+        if self.track is not None:
+            g, d = self.track(self.speed.distance(t))
+            kap = g[4]
+            frame_rate = (V * g[8], V * g[5])  # roll and yaw rate of the vehicle frame (rad/s)
+            cps, sps = math.cos(g[2]), math.sin(g[2])
+            dy = disp[1] - g[0]
+            disp = (cps * disp[0] + sps * dy, cps * dy - sps * disp[0], disp[2] - g[1])
+            rot = (rot[0] - g[3], rot[1], rot[2] - g[2])
+            vy = vel[1] - V * d[0]
+            vel = (cps * vel[0] + sps * vy, cps * vy - sps * vel[0], vel[2] - V * d[1])
+            angvel = (angvel[0] - V * d[3], angvel[1], angvel[2] - V * d[2])
         y, z = disp[1], disp[2]
         phi, psi = rot[0], rot[2]
         Omega = V / self.r_centre
@@ -290,15 +331,20 @@ class WheelRailElement:
             nt = math.sqrt(et[0] ** 2 + et[1] ** 2 + et[2] ** 2)
             et = (et[0] / nt, et[1] / nt, et[2] / nt)
             ex = (et[1] * n[2] - et[2] * n[1], et[2] * n[0] - et[0] * n[2], et[0] * n[1] - et[1] * n[0])
-            s = (vc[0] + w[1] * rho[2] - w[2] * rho[1],
+            # in a curve the track frame turns at V kappa: the rail under a wheel at lateral position
+            # y_c is longer by the factor (1 - kappa y_c), and the yaw rate adds to the spin
+            s = (vc[0] + w[1] * rho[2] - w[2] * rho[1] - V * kap * (y + rho[1]),
                  vc[1] + w[2] * rho[0] - w[0] * rho[2],
                  vc[2] + w[0] * rho[1] - w[1] * rho[0])
             xi = ((s[0] * ex[0] + s[1] * ex[1] + s[2] * ex[2]) / V, (s[0] * et[0] + s[1] * et[1] + s[2] * et[2]) / V,
-                  (w[0] * n[0] + w[1] * n[1] + w[2] * n[2]) / V)
+                  (w[0] * n[0] + w[1] * n[1] + w[2] * n[2]) / V + kap * n[2])
             if N is None:  # kinematic or conical: first estimate from the static wheel load
                 N = self.wheel_load / cd
             pts.append([wheel, rho, delta, N, row, o, n, ex, et, xi])
         if self.normal == "kinematic" and row is not None and len(pts) == 2:
+            self._load_factor = 1.0
+            if self.track is not None:  # weight and centrifugal force normal to the canted track plane
+                self._load_factor = (math.cos(g[6]) - V * V * g[5] * math.sin(g[6]) / self.gravity)
             self._load_transfer(pts)
         for wheel, rho, delta, N, row, o, n, ex, et, xi in pts:
             fx, fy, mz = self._creep(N, xi, row, o)
@@ -317,9 +363,11 @@ class WheelRailElement:
                 vert[wheel] += f2
                 if best[wheel] is None or N > best[wheel][0]:
                     best[wheel] = (N, delta, xi, (fx, fy, mz), y + rho[1])
-        # gyroscopic couple of the nominal spin
-        M[0] += self._Iy * Omega * angvel[2]
-        M[2] -= self._Iy * Omega * angvel[0]
+        if self.track is not None:  # back from the local track axes to the vehicle frame
+            F, M = _to_frame(F, g[2], g[3]), _to_frame(M, g[2], g[3])
+        # gyroscopic couple of the nominal spin (absolute yaw and roll rates)
+        M[0] += self._Iy * Omega * (angvel[2] + frame_rate[1])
+        M[2] -= self._Iy * Omega * (angvel[0] + frame_rate[0])
         if not record:
             return F, M
         empty = (0.0, float("nan"), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), float("nan"))
@@ -346,7 +394,7 @@ class WheelRailElement:
         flanging wheel, as on a real wheelset, instead of being capped at W tan(delta). Solved by a
         fixed-point iteration with the creep forces taken per unit normal force (2x2 linear system per
         iteration)."""
-        W2 = 2.0 * self.wheel_load
+        W2 = 2.0 * self.wheel_load * self._load_factor
         for _ in range(iterations):
             a = []  # per wheel: vertical force and roll moment per newton of normal force
             for _w, rho, _d, N, row, o, n, ex, et, xi in pts:
@@ -367,6 +415,13 @@ class WheelRailElement:
             elif nr < 0.0:
                 nl, nr = W2 / a11, 0.0
             pts[0][3], pts[1][3] = max(nl, 0.0), max(nr, 0.0)
+
+    def relative_y(self, t: float, y: float) -> float:
+        """Lateral displacement (m) of the wheelset relative to the track under it, from its
+        displacement ``y`` in the vehicle frame."""
+        if self.track is None:
+            return y
+        return y - self.track(self.speed.distance(t))[0][0]
 
     def user_function(self, mbs, t, itemNumber, disp, rot, vel, angvel, *args):
         """Exudyn ``springForceTorqueUserFunction``: returns minus the force and torque on the wheelset."""

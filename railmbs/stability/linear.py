@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from ..engine import Model, linearise
+from ..engine import Model, linearise, steady_state
 
 NEUTRAL = 1e-5  # 1/s: |Re| below this counts as neutral (rigid-body or undamped modes)
 
@@ -62,12 +62,22 @@ def linear_critical_speed(model: Model, v_min: float = 5.0, v_max: float = 150.0
     """Scan eigenvalues on ``n`` speeds in [v_min, v_max] (m/s), then locate every change of stability
     by root finding on the largest real part to ``tol`` (m/s).
 
-    ``state_at(V)`` may give the steady state to linearise at (default: the model's equilibrium).
+    ``state_at(V)`` may give the steady state to linearise at (default: the model's equilibrium on
+    straight track; where the track under the vehicle is curved, the stationary curving state at
+    each speed, solved by :func:`~railmbs.engine.steady_state` from the previous speed's state).
     """
     if not (0 < v_min < v_max):
         raise ValueError(f"speed range must satisfy 0 < v_min < v_max (m/s), got {v_min}, {v_max}")
     if n < 2:
         raise ValueError(f"n (number of speeds) must be at least 2, got {n}")
+
+    if state_at is None and model.track_is_curved():
+        warm = {"x": None}
+
+        def state_at(V):
+            q, v = steady_state(model, V, state=warm["x"])
+            warm["x"] = np.concatenate([q, v])
+            return warm["x"]
 
     def eig(V):
         st = state_at(V) if state_at is not None else None

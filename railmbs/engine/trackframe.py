@@ -1,0 +1,94 @@
+"""The vehicle frame on a curved route.
+
+All bodies live in one reference frame that follows the track centre line at the route position
+s(t) of the vehicle reference point (x = 0), with the track's heading and cant. On straight track it
+is inertial; on a route it rotates at Omega = (V phi'(s), 0, V kappa(s)) and its origin accelerates
+by V^2 kappa towards the curve centre. The suspensions keep working between bodies in this one frame,
+unchanged; the route enters in two places:
+
+* inertial loads on every body (:func:`frame_loads`): gravity resolved in the canted frame,
+  centrifugal force -m V^2 kappa (in the track plane and normal to it), the lateral force
+  -m Omega_z' x_b of the frame's yaw acceleration at the body's longitudinal position x_b, and the
+  torque -I_z Omega_z' (Omega_z' = V' kappa + V^2 kappa'). Neglected: centripetal terms
+  Omega^2 x_b (longitudinal, at most (V kappa)^2 |x_b|), Coriolis forces of the small body velocities
+  and the frame's roll acceleration at the ends of cant ramps;
+* the track under each wheelset (:class:`TrackSampler`), displaced and rotated in the frame by the
+  route ahead of or behind the reference point, for the wheel-rail contact (relative coordinates,
+  their rates from the moving route, and the curvature terms of the creepages).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..track.route import Route
+
+_COLUMNS = ("y", "z", "psi", "phi", "kappa", "kappa_ref", "phi_ref", "dkappa_ref", "dphi_ref")
+_Y, _Z, _PSI, _PHI, _KAP, _KREF, _PREF, _DKREF, _DPREF = range(len(_COLUMNS))
+
+
+class TrackSampler:
+    """Track geometry under a point ``offset`` (m) ahead of the reference point, tabulated against the
+    route position s_ref at spacing ``ds`` (m) and linearly interpolated (pure Python: it runs in the
+    contact user function). ``__call__(s)`` returns the tuple of :data:`_COLUMNS` and their s-derivatives."""
+
+    def __init__(self, route: Route, offset: float, ds: float = 0.25, margin: float = 50.0):
+        self.route = route
+        self.offset = float(offset)
+        constant = len(route.sections) == 1
+        lo = -abs(offset) - margin
+        hi = route.length + abs(offset) + margin if not constant else lo + 2 * ds
+        n = int(math.ceil((hi - lo) / ds)) + 1
+        s = lo + ds * np.arange(n)
+        g = route.local_geometry(s, self.offset)
+        cols = np.column_stack([g["y"], g["z"], g["psi"], g["phi"], g["kappa"], route.curvature(s), route.cant(s),
+                                route.curvature_rate(s), route.cant_rate(s)])
+        slopes = np.gradient(cols, ds, axis=0)
+        # exact rates of the reference point's own curvature and cant
+        slopes[:, _KREF] = route.curvature_rate(s)
+        slopes[:, _PREF] = route.cant_rate(s)
+        self._s0, self._inv = float(s[0]), 1.0 / ds
+        self._n = n
+        self._rows = [tuple(r) for r in cols]
+        self._d = [tuple(r) for r in slopes]
+
+    def __call__(self, s: float):
+        x = (s - self._s0) * self._inv
+        i = int(x)
+        if x < 0:
+            i, w = 0, 0.0
+        elif i >= self._n - 1:
+            i, w = self._n - 2, 1.0
+        else:
+            w = x - i
+        a, b = self._rows[i], self._rows[i + 1]
+        da, db = self._d[i], self._d[i + 1]
+        v = tuple(p + w * (q - p) for p, q in zip(a, b, strict=True))
+        d = tuple(p + w * (q - p) for p, q in zip(da, db, strict=True))
+        return v, d
+
+
+def frame_loads(sampler: TrackSampler, speed, mass: float, inertia_z: float, gravity: float):
+    """Load user functions (force, torque) of the moving frame on a body of ``mass`` (kg) and yaw
+    inertia ``inertia_z`` (kg m^2) at the sampler's offset; ``speed`` is the run's SpeedProgram."""
+    x_b = sampler.offset
+
+    def state(t):
+        V = speed(t)
+        vals, d = sampler(speed.distance(t))
+        kap, phi = vals[_KREF], vals[_PREF]
+        wz_dot = speed.acceleration(t) * kap + V * V * vals[_DKREF]
+        return V, kap, phi, wz_dot
+
+    def force(mbs, t, load):
+        V, kap, phi, wz_dot = state(t)
+        c, s = math.cos(phi), math.sin(phi)
+        ac = V * V * kap
+        return [0.0, mass * (-ac * c - gravity * s - wz_dot * x_b), mass * (ac * s - gravity * c)]
+
+    def torque(mbs, t, load):
+        return [0.0, 0.0, -inertia_z * state(t)[3]]
+
+    return force, torque

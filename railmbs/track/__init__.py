@@ -1,0 +1,19 @@
+"""Track: route geometry (curvature and cant along the distance) and superelevation rules."""
+
+from .route import (
+    CANT_BASE,
+    H_MAX,
+    CircularCurve,
+    Route,
+    RouteError,
+    Straight,
+    Transition,
+    balance_speed,
+    balance_superelevation,
+    cant_deficiency,
+    parse_track,
+    uncompensated_acceleration,
+)
+
+__all__ = ["CANT_BASE", "H_MAX", "CircularCurve", "Route", "RouteError", "Straight", "Transition", "balance_speed",
+           "balance_superelevation", "cant_deficiency", "parse_track", "uncompensated_acceleration"]
