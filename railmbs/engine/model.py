@@ -27,8 +27,10 @@ from exudyn.itemInterface import (
     MarkerBodyPosition,
     MarkerBodyRigid,
     MarkerNodeCoordinate,
+    NodeGenericODE2,
     NodePointGround,
     NodeRigidBodyRxyz,
+    ObjectGenericODE2,
     ObjectGround,
     ObjectRigidBody,
     RigidBodySpringDamper,
@@ -233,22 +235,58 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
             mbs.AddObject(RigidBodySpringDamper(markerNumbers=[rigid_marker(s.body_a, pa), rigid_marker(s.body_b)],
                                                 stiffness=K.tolist(), damping=D.tolist()))
     elements = {}
+    flexible = route.flexible if route is not None else None
+    if flexible is not None and flexible.vertical and vehicle.normal != "elastic":
+        raise ValueError(f"{vehicle.name}: a vertical track mass needs elastic normal contact (normal='elastic'); "
+                         "with quasi-static normal forces use a laterally flexible track only")
+    if flexible is not None and flexible.vertical:
+        stiff = [w.name for w in vehicle.wheelsets if "z" not in w.free]
+        if stiff:
+            raise ValueError(f"{vehicle.name}: a vertical track mass needs the wheelsets' z free; held in {stiff}")
+    track_nodes = []
     for ws in vehicle.wheelsets:
         el = WheelRailElement(ws, vehicle.contact, vehicle.creep, vehicle.normal, vehicle.static_wheel_load, prog)
         el.free_mask = tuple(0.0 if f"{ws.name}.{c}" in held else 1.0 for c in COORDINATES)
         el.gravity = vehicle.gravity
         if curved:
             el.track = sampler(ws.position[0])
+        elements[ws.name] = el
+        if flexible is not None:
+            # track masses under the wheelset: a generic ODE2 object couples the wheelset node and the
+            # track node, with the contact forces and their reaction on the track in one user function
+            coords = flexible.coordinates
+            nt = mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0] * len(coords),
+                                             initialCoordinates=[0.0] * len(coords),
+                                             initialCoordinates_t=[0.0] * len(coords),
+                                             numberOfODE2Coordinates=len(coords)))
+            track_nodes.append(nt)
+            names += [f"{ws.name} track.{c}" for c in coords]
+            dim = 6 + len(coords)
+            Mt, Kt, Dt = np.zeros((dim, dim)), np.zeros((dim, dim)), np.zeros((dim, dim))
+            Mt[6, 6], Kt[6, 6], Dt[6, 6] = flexible.lateral_mass, flexible.lateral_stiffness, flexible.lateral_damping
+            if flexible.vertical:
+                Mt[7, 7], Kt[7, 7] = flexible.vertical_mass, flexible.vertical_stiffness
+                Dt[7, 7] = flexible.vertical_damping
+            el.track_dofs = len(coords)
+            mbs.AddObject(ObjectGenericODE2(nodeNumbers=[nodes[ws.name], nt], massMatrix=Mt, stiffnessMatrix=Kt,
+                                            dampingMatrix=Dt, forceUserFunction=el.generic_user_function))
+            continue
         mg = mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground, localPosition=list(ws.position)))
         mw = mbs.AddMarker(MarkerBodyRigid(bodyNumber=bodies[ws.name], localPosition=[0.0, 0.0, 0.0]))
         mbs.AddObject(RigidBodySpringDamper(markerNumbers=[mg, mw], springForceTorqueUserFunction=el.user_function))
-        elements[ws.name] = el
     sensors = []
     for b in vehicle.bodies:
         for ovt in (exu.OutputVariableType.Coordinates, exu.OutputVariableType.Coordinates_t):
             sensors.append(mbs.AddSensor(SensorNode(nodeNumber=nodes[b.name], outputVariableType=ovt,
                                                     storeInternal=True, writeToFile=False)))
+    for nt in track_nodes:
+        for ovt in (exu.OutputVariableType.Coordinates, exu.OutputVariableType.Coordinates_t):
+            sensors.append(mbs.AddSensor(SensorNode(nodeNumber=nt, outputVariableType=ovt, storeInternal=True,
+                                                    writeToFile=False)))
     mbs.Assemble()
+    for name, el in elements.items():
+        if el.track_dofs:
+            el.track_index = names.index(f"{name} track.y")
     held_set = set(held)
     free_idx = np.array([i for i, nm in enumerate(names) if nm not in held_set], dtype=int)
     model = Model(vehicle, SC, mbs, nodes, tuple(names), free_idx, elements, prog, route=route,

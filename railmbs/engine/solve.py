@@ -273,7 +273,7 @@ def simulate(model: Model, t_end: float, state: np.ndarray | None = None, speed:
     def prestep(mbs, t):
         q = mbs.systemData.GetODE2Coordinates()
         for i, (lo, hi), el in limits:
-            if not lo <= el.relative_y(t, q[i]) <= hi:
+            if not lo <= el.relative_y(t, q[i], q[el.track_index] if el.track_dofs else 0.0) <= hi:
                 derailed.append(t)
                 return False
         return True
@@ -338,7 +338,7 @@ def contact_history(model: Model, traj: Trajectory) -> dict:
         flag = el.out_of_table
         for k in range(traj.t.size):
             q, v = traj.q[k], traj.v[k]
-            st = el.evaluate(traj.t[k], q[i0:i0 + 3], q[i0 + 3:i0 + 6], v[i0:i0 + 3], v[i0 + 3:i0 + 6])
+            st = el.evaluate(traj.t[k], *el.wheelset_state(q, v, i0))
             for j, side in enumerate(("left", "right")):
                 rec[f"normal_{side}"].append(st.normal[j])
                 rec[f"lateral_{side}"].append(st.lateral[j])

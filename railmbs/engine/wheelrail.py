@@ -91,6 +91,17 @@ def _contact_slots(table, side: str, single: bool = False) -> list[dict]:
 
 
 
+def _rxyz_g(rot) -> tuple:
+    """G of an Rxyz node (omega = G theta_dot, global axes) for the angles (a, b, c)."""
+    sa, ca, sb, cb = math.sin(rot[0]), math.cos(rot[0]), math.sin(rot[1]), math.cos(rot[1])
+    return ((1.0, 0.0, sb), (0.0, ca, -sa * cb), (0.0, sa, ca * cb))
+
+
+def _angular_velocity(rot, rates) -> list:
+    G = _rxyz_g(rot)
+    return [G[i][0] * rates[0] + G[i][1] * rates[1] + G[i][2] * rates[2] for i in range(3)]
+
+
 def _to_frame(v, psi: float, phi: float) -> list:
     """Vector in the local track axes (rolled by phi, yawed by psi relative to the vehicle frame)
     expressed in the vehicle frame."""
@@ -175,6 +186,8 @@ class WheelRailElement:
     y_range: tuple | None = None
     track: object = None  # TrackSampler on a curved route, None on straight track
     gravity: float = 9.81
+    track_dofs: int = 0  # flexible track: 1 (lateral) or 2 (lateral, vertical) track coordinates
+    track_index: int = -1  # ODE2 index of the first track coordinate
 
     def __post_init__(self) -> None:
         ws = self.wheelset
@@ -416,12 +429,45 @@ class WheelRailElement:
                 nl, nr = W2 / a11, 0.0
             pts[0][3], pts[1][3] = max(nl, 0.0), max(nr, 0.0)
 
-    def relative_y(self, t: float, y: float) -> float:
+    def relative_y(self, t: float, y: float, y_track: float = 0.0) -> float:
         """Lateral displacement (m) of the wheelset relative to the track under it, from its
-        displacement ``y`` in the vehicle frame."""
+        displacement ``y`` in the vehicle frame and the flexible track's lateral displacement."""
+        y = y - y_track
         if self.track is None:
             return y
         return y - self.track(self.speed.distance(t))[0][0]
+
+    def wheelset_state(self, q, v, i0: int):
+        """(disp, rot, vel, angvel) of the wheelset relative to its (flexible) track from the full
+        coordinate and velocity vectors; ``i0`` is the index of the wheelset's x coordinate."""
+        disp, vel = list(q[i0:i0 + 3]), list(v[i0:i0 + 3])
+        if self.track_dofs:
+            k = self.track_index
+            disp[1] -= q[k]
+            vel[1] -= v[k]
+            if self.track_dofs > 1:
+                disp[2] -= q[k + 1]
+                vel[2] -= v[k + 1]
+        return disp, list(q[i0 + 3:i0 + 6]), vel, _angular_velocity(q[i0 + 3:i0 + 6], v[i0 + 3:i0 + 6])
+
+    def generic_user_function(self, mbs, t, itemNumber, q, q_t):
+        """Exudyn ``ObjectGenericODE2`` force user function over (wheelset node, track node): the
+        contact forces as generalised forces on the wheelset's Rxyz coordinates and their reaction on
+        the track coordinates."""
+        nt = self.track_dofs
+        disp = (q[0], q[1] - q[6], q[2] - (q[7] if nt > 1 else 0.0))
+        vel = (q_t[0], q_t[1] - q_t[6], q_t[2] - (q_t[7] if nt > 1 else 0.0))
+        rot = (q[3], q[4], q[5])
+        G = _rxyz_g(rot)
+        w = [G[i][0] * q_t[3] + G[i][1] * q_t[4] + G[i][2] * q_t[5] for i in range(3)]
+        F, M = self.evaluate(t, disp, rot, vel, w, record=False)
+        k = self.free_mask
+        out = [F[0] * k[0], F[1] * k[1], F[2] * k[2]]
+        out += [(G[0][j] * M[0] + G[1][j] * M[1] + G[2][j] * M[2]) * k[3 + j] for j in range(3)]
+        out.append(-F[1])
+        if nt > 1:
+            out.append(-F[2])
+        return out
 
     def user_function(self, mbs, t, itemNumber, disp, rot, vel, angvel, *args):
         """Exudyn ``springForceTorqueUserFunction``: returns minus the force and torque on the wheelset."""

@@ -21,6 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .flexible import FlexibleTrack
+
 GRAVITY = 9.81  # m/s^2
 CANT_BASE = 1.5  # m
 H_MAX = 0.150  # m, the superelevation cap of the studies
@@ -82,11 +84,14 @@ class Route:
     cant_base: b in h = b sin(phi) (m).
     allow_jumps: accept a step in curvature or cant between two sections that are not transitions
         (a curve entered without a transition); by default this is an error.
+    flexible: :class:`~railmbs.track.flexible.FlexibleTrack` masses under every wheelset, or None
+        for rigid track (default).
     """
 
     sections: tuple
     cant_base: float = CANT_BASE
     allow_jumps: bool = False
+    flexible: FlexibleTrack | None = None
 
     def __post_init__(self) -> None:
         secs = tuple(self.sections)
@@ -94,6 +99,8 @@ class Route:
         if not secs:
             raise RouteError("a route needs at least one section")
         _positive("route", "cant_base", self.cant_base, "m")
+        if self.flexible is not None and not isinstance(self.flexible, FlexibleTrack):
+            raise RouteError("route: flexible must be a FlexibleTrack or None")
         start, kap, cant = [], [], []
         s = 0.0
         for k, sec in enumerate(secs):
@@ -166,15 +173,15 @@ class Route:
 
     # --- construction helpers -------------------------------------------------------------------
     @classmethod
-    def straight(cls, length: float = 1e5) -> Route:
+    def straight(cls, length: float = 1e5, flexible: FlexibleTrack | None = None) -> Route:
         """Straight track of ``length`` (m)."""
-        return cls((Straight(length),))
+        return cls((Straight(length),), flexible=flexible)
 
     @classmethod
     def constant_curve(cls, radius: float, superelevation: float = 0.0, direction: str = "left",
-                       length: float = 1e5) -> Route:
+                       length: float = 1e5, flexible: FlexibleTrack | None = None) -> Route:
         """A circular curve everywhere (radius m, superelevation m): the track of a stationary curving state."""
-        return cls((CircularCurve(length, radius, superelevation, direction),))
+        return cls((CircularCurve(length, radius, superelevation, direction),), flexible=flexible)
 
     @classmethod
     def curve_entry(cls, radius: float, superelevation: float = 0.0, straight: float = 500.0,
