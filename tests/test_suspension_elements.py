@@ -74,7 +74,65 @@ def test_yaw_damper_and_its_limits():
     free = _model()
     moment = (accelerations(m, x) - accelerations(free, x))[m.index("ws.yaw")] * 500.0
     assert moment == pytest.approx(-1e5 * 1.2**2 * 0.01, rel=1e-6)
-    with pytest.raises(SpecError, match="series_stiffness"):
-        YawDamper("maxwell", "ground", "ws", (0, 1.2, 0.46), damping=1e5, series_stiffness=1e7)
+    with pytest.raises(SpecError, match=r"series_stiffness must not be negative \(N/m\)|series_stiffness"):
+        YawDamper("maxwell", "ground", "ws", (0, 1.2, 0.46), damping=1e5, series_stiffness=-1e7)
+    with pytest.raises(SpecError, match=r"needs a positive damping \(N s/m\)"):
+        YawDamper("maxwell", "ground", "ws", (0, 1.2, 0.46), damping=0.0, series_stiffness=1e7)
     with pytest.raises(SpecError, match=r"clearance must not be negative \(m\)"):
         BumpStop("b", "ground", "ws", (0, 0, 0), axis="y", clearance=-1.0, stiffness=1.0)
+
+
+def _yaw_oscillator(series_stiffness):
+    """A body free in yaw only (no creep), on a yaw spring, with two yaw dampers at y = +-1.2 m."""
+    ws = Wheelset("ws", 1000.0, (500.0, 100.0, 800.0), (0, 0, 0.46), free=("yaw",), r0=0.46)
+    dampers = tuple(YawDamper(f"yd {s}", "ground", "ws", (0, s * 1.2, 0.46), damping=1e5,
+                              series_stiffness=series_stiffness) for s in (1, -1))
+    spring = SpringDamper("yaw spring", "ground", "ws", (0, 0, 0.46), rot_stiffness=(0, 0, 1e6))
+    veh = restrained_wheelset(ws, ConicalContact(0.1, 0.75), LinearCreep(0.0, 0.0))
+    veh = type(veh)(veh.name, veh.bodies, dampers + (spring,), veh.contact, veh.creep, veh.normal)
+    return assemble(veh, 30.0)
+
+
+def test_maxwell_yaw_damper_follows_the_ideal_series_spring_damper():
+    """Yaw oscillator (I = 800 kg m^2, k = 1e6 N m/rad, 5.6 Hz) with two Maxwell yaw dampers
+    (c = 1e5 N s/m, k_s = 1e7 N/m) at y = +-1.2 m, released from 10 mrad. Reference: the ideal
+    Maxwell element, I psi'' = -k psi + sum y_i S_i, S_i = k_s (-y_i psi - u_i) = c u_i', integrated
+    by scipy. The series stiffness lets the damper relax (k_s / c = 100 1/s against 35 rad/s), so the
+    motion differs visibly from a rigidly connected damper."""
+    from scipy.integrate import solve_ivp
+
+    from railmbs.engine import linearise, simulate
+
+    I, k, c, ks, arm = 800.0, 1e6, 1e5, 1e7, 1.2
+
+    def rhs(t, x, ks=ks):
+        psi, w, u1, u2 = x
+        s1, s2 = ks * (-arm * psi - u1), ks * (arm * psi - u2)
+        return [w, (-k * psi + arm * s1 - arm * s2) / I, s1 / c, s2 / c]
+
+    m = _yaw_oscillator(ks)
+    assert m.n_coordinates == 8 and "yd 1.u" in m.free_names
+    x0 = m.state_vector()
+    x0[m.index("ws.yaw")] = 0.01
+    tr = simulate(m, 1.0, x0, output_step=0.005)
+    assert tr.success
+    ref = solve_ivp(rhs, (0, 1.0), [0.01, 0, 0, 0], t_eval=tr.t, rtol=1e-10, atol=1e-13, method="LSODA")
+    err = np.max(np.abs(tr["ws.yaw"] - ref.y[0]))
+    plain = _yaw_oscillator(0.0)
+    x1 = plain.state_vector()
+    x1[plain.index("ws.yaw")] = 0.01
+    tr_plain = simulate(plain, 1.0, x1, output_step=0.005)
+    diff = np.max(np.abs(np.interp(tr.t, tr_plain.t, tr_plain["ws.yaw"]) - ref.y[0]))
+    print(f"Maxwell yaw damper: max error {err:.3g} rad against the ideal element; a plain damper differs "
+          f"by {diff:.3g} rad")
+    assert err < 0.01 * 0.01
+    assert diff > 10 * err
+    # the linearisation contains the element: the oscillator's eigenvalue against the ideal Maxwell system
+    A = np.array([[0, 1, 0, 0], [-(k + 2 * ks * arm**2) / I, 0, -arm * ks / I, arm * ks / I],
+                  [-arm * ks / c, 0, -ks / c, 0], [arm * ks / c, 0, 0, -ks / c]])
+    ev_ref = np.linalg.eigvals(A)
+    osc_ref = ev_ref[np.argmax(ev_ref.imag)]
+    ev = linearise(m).eigenvalues
+    osc = ev[np.argmin(np.abs(ev - osc_ref))]
+    print(f"oscillator eigenvalue {osc:.4f} vs ideal {osc_ref:.4f}")
+    assert abs(osc - osc_ref) < 0.01 * abs(osc_ref)

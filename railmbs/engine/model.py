@@ -39,6 +39,7 @@ from exudyn.itemInterface import (
 
 from ..track.route import Route
 from ..vehicle.specs import COORDINATES, GROUND, BumpStop, DryFrictionDamper, VehicleSpec, Wheelset
+from .maxwell import add_maxwell_damper
 from .trackframe import TrackSampler, frame_loads
 from .wheelrail import SpeedProgram, WheelRailElement
 
@@ -279,6 +280,10 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
         for ovt in (exu.OutputVariableType.Coordinates, exu.OutputVariableType.Coordinates_t):
             sensors.append(mbs.AddSensor(SensorNode(nodeNumber=nodes[b.name], outputVariableType=ovt,
                                                     storeInternal=True, writeToFile=False)))
+    for yd in vehicle.maxwell_dampers:
+        nu, cname = add_maxwell_damper(mbs, vehicle, yd, nodes, set(held))
+        track_nodes.append(nu)
+        names.append(cname)
     for nt in track_nodes:
         for ovt in (exu.OutputVariableType.Coordinates, exu.OutputVariableType.Coordinates_t):
             sensors.append(mbs.AddSensor(SensorNode(nodeNumber=nt, outputVariableType=ovt, storeInternal=True,

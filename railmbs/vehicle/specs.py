@@ -154,8 +154,9 @@ class SpringDamper:
 
 @dataclass(frozen=True)
 class YawDamper:
-    """Longitudinal damper (x direction) between two bodies at the given points, N s/m.
-    A series stiffness (Maxwell element) is not supported yet and must be left at 0."""
+    """Longitudinal damper (x direction) between two bodies at the given points: ``damping`` (N s/m)
+    and optionally a ``series_stiffness`` (N/m) in series with it (Maxwell element; 0 = rigid
+    connection, a plain damper)."""
 
     name: str
     body_a: str
@@ -167,8 +168,10 @@ class YawDamper:
 
     def __post_init__(self) -> None:
         _finite(f"{self.name}.damping", self.damping, "N s/m", nonneg=True)
-        if self.series_stiffness:
-            raise SpecError(f"{self.name}.series_stiffness (N/m): Maxwell yaw dampers are not implemented yet")
+        _finite(f"{self.name}.series_stiffness", self.series_stiffness, "N/m", nonneg=True)
+        if self.series_stiffness and not self.damping:
+            raise SpecError(f"{self.name}: a series_stiffness (N/m) needs a positive damping (N s/m)")
+        _set_points(self)
 
     def as_spring_damper(self) -> SpringDamper:
         return SpringDamper(self.name, self.body_a, self.body_b, self.point_a, self.point_b,
@@ -405,5 +408,12 @@ class VehicleSpec:
         return self.total_mass * self.gravity / (2 * len(self.wheelsets))
 
     def all_suspensions(self) -> tuple:
-        """Suspension elements with yaw dampers expressed as spring-dampers."""
-        return tuple(s.as_spring_damper() if isinstance(s, YawDamper) else s for s in self.suspensions)
+        """Suspension elements with plain yaw dampers expressed as spring-dampers (Maxwell yaw dampers,
+        with a series stiffness, are left out: see :attr:`maxwell_dampers`)."""
+        return tuple(s.as_spring_damper() if isinstance(s, YawDamper) else s for s in self.suspensions
+                     if not (isinstance(s, YawDamper) and s.series_stiffness))
+
+    @property
+    def maxwell_dampers(self) -> tuple:
+        """Yaw dampers with a series stiffness."""
+        return tuple(s for s in self.suspensions if isinstance(s, YawDamper) and s.series_stiffness)
