@@ -234,6 +234,15 @@ class WheelRailElement:
         self.r_centre = 0.5 * (float(t("left_r", 0.0)) + float(t("right_r", 0.0)))
         self.y_range = t.y_range
 
+    def rigid_contact(self, y: float) -> tuple[float, float]:
+        """Wheelset height (m) and roll (rad) in rigid contact at lateral displacement ``y`` (m)."""
+        if isinstance(self.contact, ConicalContact):
+            return 0.0, 0.0
+        flag = self.out_of_table
+        row = self._row(y)[0]
+        self.out_of_table = flag
+        return float(row[0]), float(row[1])
+
     def rigid_contact_height(self) -> float:
         """Wheelset vertical displacement (m) at which the centred wheelset touches both rails."""
         if isinstance(self.contact, ConicalContact):

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -140,13 +141,24 @@ def classify(traj, observe: str, threshold: float) -> tuple[str, float]:
 
 
 def disturbed_everywhere(model: Model, amplitude: float) -> np.ndarray:
-    """Steady state with every body's lateral coordinate (if free) displaced by ``amplitude`` (m)."""
+    """Steady state with every body's lateral coordinate (if free) displaced by ``amplitude`` (m).
+
+    A wheelset free in z and roll (elastic contact) is moved along the rails: its height and roll
+    change as the table's rigid contact does, so the disturbance does not start with an impact."""
     x = model.state_vector()
     free = set(model.free)
     for b in model.vehicle.bodies:
         i = model.index(f"{b.name}.y")
-        if i in free:
-            x[i] += amplitude
+        if i not in free:
+            continue
+        el = model.elements.get(b.name)
+        iz, ir = model.index(f"{b.name}.z"), model.index(f"{b.name}.roll")
+        if el is not None and iz in free and ir in free:
+            y0 = el.relative_y(0.0, x[i])
+            (z0, r0), (z1, r1) = el.rigid_contact(y0), el.rigid_contact(y0 + amplitude)
+            x[iz] += z1 - z0
+            x[ir] += r1 - r0
+        x[i] += amplitude
     return x
 
 
@@ -161,6 +173,7 @@ class _Runner:
         for _ in range(self.opt.max_extensions + 1):
             tr = simulate(self.model, self.opt.t_run, x, speed=v, rtol=self.opt.rtol, atol=self.opt.atol,
                           output_step=0.005)
+            self.res.run["simulated_s"] = self.res.run.get("simulated_s", 0.0) + float(tr.t[-1])
             st, amp = classify(tr, self.observe, self.opt.decay_threshold)
             x = tr.final_state
             if st not in ("growing", "decaying"):
@@ -208,6 +221,8 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
     obs = _observed(model, observe)
     res.run["observe"] = obs
     runner = _Runner(model, obs, opt, res, progress)
+    res.run["simulated_s"] = 0.0
+    wall = time.perf_counter()
     try:
         if method == "continuation":
             _continuation(runner, v_start)
@@ -217,6 +232,7 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
             _sweep(runner, v_start)
     except Exception as exc:  # noqa: BLE001 - keep what was computed, report the failure
         res.status, res.message = "failed", f"{type(exc).__name__}: {exc}"
+    res.run["wall_s"] = time.perf_counter() - wall
     return res
 
 
@@ -291,6 +307,7 @@ def _ramping(r: _Runner, v_start: float) -> None:
         t_end = (v_start - r.opt.v_min) / -rate
         tr = simulate(r.model, t_end, x0, speed=v_start, accel=rate, rtol=r.opt.rtol, atol=r.opt.atol,
                       output_step=0.005)
+        r.res.run["simulated_s"] += float(tr.t[-1])
         if tr.status != "completed" and tr.status != "derailed":
             r.res.status, r.res.message = tr.status, f"ramp at {rate} m/s^2: {tr.message}"
             return
