@@ -183,3 +183,16 @@ def test_cooperrider_truck_settles_in_a_curve_after_the_transition(cooperrider):
     q, v = steady_state(m, position=tr.position[-1], state=tr.final_state)
     assert np.max(np.abs(accelerations(m, np.concatenate([q, v]))[m.free])) < 1e-5
     assert np.max(np.abs(q - tr.final_state[:m.n_coordinates])[_no_spin_angles(m)]) < 5e-5
+
+
+def test_route_position_follows_the_speed_program():
+    """s(t) = s0 + v0 t + a t^2 / 2 until the speed reaches v_min, then v_min t."""
+    from railmbs.engine import SpeedProgram
+
+    sp = SpeedProgram(30.0, accel=-2.0, s0=100.0)
+    assert sp.distance(5.0) == pytest.approx(100.0 + 150.0 - 25.0)
+    assert sp.acceleration(5.0) == -2.0
+    slow = SpeedProgram(10.0, accel=-2.0, v_min=0.1)
+    t_min = (0.1 - 10.0) / -2.0
+    assert slow.distance(10.0) == pytest.approx(10.0 * t_min - t_min**2 + 0.1 * (10.0 - t_min))
+    assert slow(10.0) == 0.1 and slow.acceleration(10.0) == 0.0
