@@ -230,6 +230,10 @@ class WheelRailElement:
         self._n = t.y.size
         self._rows = [tuple(r) for r in data]  # Python tuples: fast scalar access
         self._slopes = [tuple(r) for r in slopes]
+        # the same Hermite cubic per interval as polynomial coefficients in w (Horner form, numpy):
+        # evaluating all columns at once costs a few numpy operations instead of a Python loop
+        a, b, da, db = data[:-1], data[1:], slopes[:-1], slopes[1:]
+        self._coef = np.ascontiguousarray(np.stack([a, da, 3 * (b - a) - 2 * da - db, 2 * (a - b) + da + db], axis=1))
         self._ix = {n: i for i, n in enumerate(names)}
         self.r_centre = 0.5 * (float(t("left_r", 0.0)) + float(t("right_r", 0.0)))
         self.y_range = t.y_range
@@ -262,9 +266,8 @@ class WheelRailElement:
         a, b = self._rows[i], self._rows[i + 1]
         da, db = self._slopes[i], self._slopes[i + 1]
         w2 = w * w
-        w3 = w2 * w
-        h00, h10, h01, h11 = 2 * w3 - 3 * w2 + 1, w3 - 2 * w2 + w, 3 * w2 - 2 * w3, w3 - w2
-        row = [h00 * p + h01 * q + h10 * dp + h11 * dq for p, q, dp, dq in zip(a, b, da, db, strict=True)]
+        c = self._coef[i]
+        row = (((c[3] * w + c[2]) * w + c[1]) * w + c[0]).tolist()
         g00, g10, g01, g11 = 6 * w2 - 6 * w, 3 * w2 - 4 * w + 1, 6 * w - 6 * w2, 3 * w2 - 2 * w
         inv = self._inv_dy
         dz = (g00 * a[0] + g10 * da[0] + g01 * b[0] + g11 * db[0]) * inv
