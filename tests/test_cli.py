@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 from typer.testing import CliRunner
 
 from railmbs.cli import app
@@ -80,6 +81,19 @@ def test_critical_command_rejects_bad_input():
     assert res.exit_code == 2 and "radius must be a positive number (m)" in res.output
     res = runner.invoke(app, ["critical", "vehicles/cooperrider.py:wheelset", "--param", "mass=3"])
     assert res.exit_code == 2 and "takes no parameter" in res.output
+
+
+def test_curving_example_runs(tmp_path):
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).parents[1] / "examples" / "curving_truck.py"
+    spec = importlib.util.spec_from_file_location("curving_example", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    tr, residual = mod.main(out=tmp_path, t_end=3.0)
+    assert tr.success and tr.position[-1] == pytest.approx(90.0)
+    assert residual < 1e-5 and (tmp_path / "curving.png").stat().st_size > 1000
 
 
 def test_example_script_runs(tmp_path):
