@@ -94,8 +94,6 @@ def test_net_lateral_track_force_vanishes_at_the_balance_speed(factor):
     curving state the wheel-rail forces carry the whole uncompensated lateral force,
     sum F_y = m_total (V^2 / R cos(phi) - g sin(phi)) (checked at 0.7, 1 and 1.3 x the balance
     speed), which is zero at the balance speed; there a run from that state keeps the net force at zero."""
-    from railmbs.engine.solve import contact_history
-
     R, h = 800.0, 0.10
     V = factor * balance_speed(R, h)
     veh = _two_axle_car()
@@ -104,8 +102,9 @@ def test_net_lateral_track_force_vanishes_at_the_balance_speed(factor):
     assert np.max(np.abs(accelerations(m, state)[m.free])) < 1e-6
     weight = veh.total_mass * 9.81
     expected = veh.total_mass * uncompensated_acceleration(R, V, h)
-    one = type("T", (), {"t": np.zeros(1), "q": state[None, :m.n_coordinates], "v": state[None, m.n_coordinates:]})
-    net0 = sum(c["force_y"][0] for c in contact_history(m, one).values())
+    n = m.n_coordinates
+    net0 = sum(el.evaluate(0.0, *el.wheelset_state(state[:n], state[n:], m.index(f"{name}.x"))).force[1]
+               for name, el in m.elements.items())
     print(f"V = {V:.2f} m/s ({factor:g} x balance): sum F_y = {net0:.6f} N, expected {expected:.6f} N")
     assert abs(net0 - expected) < 1e-9 * weight
     if factor == 1.0:

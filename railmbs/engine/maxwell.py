@@ -38,14 +38,17 @@ def _point_x(q, p):
 
 def add_maxwell_damper(mbs, vehicle, yd: YawDamper, nodes: dict, held: set) -> tuple[int, str]:
     """Add ``yd`` to ``mbs``; returns (node number, coordinate name) of its internal coordinate."""
-    ends = []  # (node, body-fixed point, sign of the force on the body, mask of free coordinates)
+    # per end: node (None on the ground), point from the centre of mass (on the ground: in the vehicle
+    # frame), nominal x of the centre of mass, sign of the force on the body, mask of free coordinates
+    ends = []
     for body, point, sign in ((yd.body_a, yd.point_a, 1.0), (yd.body_b, yd.point_b, -1.0)):
         if body == GROUND:
-            ends.append((None, np.asarray(point, float), sign, None))
+            ends.append((None, tuple(point), 0.0, sign, None))
             continue
-        p = np.asarray(point, float) - np.asarray(vehicle.body(body).position, float)
+        centre = vehicle.body(body).position
+        p = tuple(float(point[i] - centre[i]) for i in range(3))
         mask = tuple(0.0 if f"{body}.{c}" in held else 1.0 for c in COORDINATES)
-        ends.append((nodes[body], p, sign, mask))
+        ends.append((nodes[body], p, float(centre[0]), sign, mask))
     nu = mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0], initialCoordinates=[0.0], initialCoordinates_t=[0.0],
                                      numberOfODE2Coordinates=1))
     body_ends = [e for e in ends if e[0] is not None]
@@ -54,30 +57,28 @@ def add_maxwell_damper(mbs, vehicle, yd: YawDamper, nodes: dict, held: set) -> t
     M[-1, -1] = internal_mass(yd)
     D[-1, -1] = yd.damping
     ks = yd.series_stiffness
-    x0 = {id(e): (e[1][0] if e[0] is None else 0.0) for e in ends}
     nominal = yd.point_b[0] - yd.point_a[0]
 
     def force(mbs, t, itemNumber, q, q_t):
         out = [0.0] * dim
         xs, jacs = [], []
         k = 0
-        for e in ends:
-            if e[0] is None:
-                xs.append(x0[id(e)])
+        for node, p, x_centre, _, _ in ends:
+            if node is None:
+                xs.append(p[0])
                 jacs.append(None)
                 continue
-            base = (vehicle.body(yd.body_a).position[0] if e is ends[0] else vehicle.body(yd.body_b).position[0])
-            x, jac = _point_x(q[6 * k:6 * k + 6], e[1])
-            xs.append(base + x)
+            x, jac = _point_x(q[6 * k:6 * k + 6], p)
+            xs.append(x_centre + x)
             jacs.append((k, jac))
             k += 1
         s = ks * ((xs[1] - xs[0]) - nominal - q[-1])  # tension of the series spring
-        for e, jk in zip(ends, jacs, strict=True):
+        for (_, _, _, sign, mask), jk in zip(ends, jacs, strict=True):
             if jk is None:
                 continue
             kk, jac = jk
             for j in range(6):
-                out[6 * kk + j] = e[2] * s * jac[j] * e[3][j]
+                out[6 * kk + j] = sign * s * jac[j] * mask[j]
         out[-1] = s
         return out
 
