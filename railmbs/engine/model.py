@@ -105,11 +105,6 @@ class Model:
         xs = np.array([b.position[0] for b in self.vehicle.bodies]) + s
         return bool(np.any(self.route.curvature(xs) != 0) or np.any(self.route.cant(xs) != 0))
 
-    @property
-    def curved(self) -> bool:
-        """True when the model runs on a route with curvature or cant somewhere."""
-        return self.route is not None and not self.route.is_straight
-
     def state_vector(self, q=None, v=None) -> np.ndarray:
         """Full state [q, qdot] (length 2 n) from optional q and v (default: the steady state)."""
         n = self.n_coordinates

@@ -25,14 +25,14 @@ import numpy as np
 
 from ..track.route import Route
 
-_COLUMNS = ("y", "z", "psi", "phi", "kappa", "kappa_ref", "phi_ref", "dkappa_ref", "dphi_ref")
-_Y, _Z, _PSI, _PHI, _KAP, _KREF, _PREF, _DKREF, _DPREF = range(len(_COLUMNS))
+COLUMNS = ("y", "z", "psi", "phi", "kappa", "kappa_ref", "phi_ref", "dkappa_ref", "dphi_ref")
+Y, Z, PSI, PHI, KAPPA, KAPPA_REF, PHI_REF, DKAPPA_REF, DPHI_REF = range(len(COLUMNS))  # indices into a sample
 
 
 class TrackSampler:
     """Track geometry under a point ``offset`` (m) ahead of the reference point, tabulated against the
     route position s_ref at spacing ``ds`` (m) and linearly interpolated (pure Python: it runs in the
-    contact user function). ``__call__(s)`` returns the tuple of :data:`_COLUMNS` and their s-derivatives."""
+    contact user function). ``__call__(s)`` returns the tuple of :data:`COLUMNS` and their s-derivatives."""
 
     def __init__(self, route: Route, offset: float, ds: float = 0.25, margin: float = 50.0):
         self.route = route
@@ -47,8 +47,8 @@ class TrackSampler:
                                 route.curvature_rate(s), route.cant_rate(s)])
         slopes = np.gradient(cols, ds, axis=0)
         # exact rates of the reference point's own curvature and cant
-        slopes[:, _KREF] = route.curvature_rate(s)
-        slopes[:, _PREF] = route.cant_rate(s)
+        slopes[:, KAPPA_REF] = route.curvature_rate(s)
+        slopes[:, PHI_REF] = route.cant_rate(s)
         self._s0, self._inv = float(s[0]), 1.0 / ds
         self._n = n
         self._rows = [tuple(r) for r in cols]
@@ -78,8 +78,8 @@ def frame_loads(sampler: TrackSampler, speed, mass: float, inertia_z: float, gra
     def state(t):
         V = speed(t)
         vals, d = sampler(speed.distance(t))
-        kap, phi = vals[_KREF], vals[_PREF]
-        wz_dot = speed.acceleration(t) * kap + V * V * vals[_DKREF]
+        kap, phi = vals[KAPPA_REF], vals[PHI_REF]
+        wz_dot = speed.acceleration(t) * kap + V * V * vals[DKAPPA_REF]
         return V, kap, phi, wz_dot
 
     def force(mbs, t, load):

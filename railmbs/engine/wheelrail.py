@@ -34,6 +34,7 @@ from ..contact.creep import scalar_creep_law
 from ..contact.ellipse import ellipse_columns
 from ..contact.hertz import effective_modulus
 from ..vehicle.specs import ConicalContact, CreepLawSpec, LinearCreep, TableContact, Wheelset
+from .trackframe import DPHI_REF, KAPPA, KAPPA_REF, PHI, PHI_REF, PSI, Y, Z
 
 SIDES = ("left", "right")
 POINT_COLUMNS = ("delta", "y_track", "z_track", "gap", "hz_m", "hz_n", "hz_pen", "AB", "c11", "c22", "c23", "wheel_y")
@@ -323,15 +324,15 @@ class WheelRailElement:
         frame_rate = (0.0, 0.0)
         if self.track is not None:
             g, d = self.track(self.speed.distance(t))
-            kap = g[4]
-            frame_rate = (V * g[8], V * g[5])  # roll and yaw rate of the vehicle frame (rad/s)
-            cps, sps = math.cos(g[2]), math.sin(g[2])
-            dy = disp[1] - g[0]
-            disp = (cps * disp[0] + sps * dy, cps * dy - sps * disp[0], disp[2] - g[1])
-            rot = (rot[0] - g[3], rot[1], rot[2] - g[2])
-            vy = vel[1] - V * d[0]
-            vel = (cps * vel[0] + sps * vy, cps * vy - sps * vel[0], vel[2] - V * d[1])
-            angvel = (angvel[0] - V * d[3], angvel[1], angvel[2] - V * d[2])
+            kap = g[KAPPA]
+            frame_rate = (V * g[DPHI_REF], V * g[KAPPA_REF])  # roll and yaw rate of the vehicle frame (rad/s)
+            cps, sps = math.cos(g[PSI]), math.sin(g[PSI])
+            dy = disp[1] - g[Y]
+            disp = (cps * disp[0] + sps * dy, cps * dy - sps * disp[0], disp[2] - g[Z])
+            rot = (rot[0] - g[PHI], rot[1], rot[2] - g[PSI])
+            vy = vel[1] - V * d[Y]
+            vel = (cps * vel[0] + sps * vy, cps * vy - sps * vel[0], vel[2] - V * d[Z])
+            angvel = (angvel[0] - V * d[PHI], angvel[1], angvel[2] - V * d[PSI])
         y, z = disp[1], disp[2]
         phi, psi = rot[0], rot[2]
         Omega = V / self.r_centre
@@ -369,7 +370,7 @@ class WheelRailElement:
         if self.normal == "kinematic" and row is not None and len(pts) == 2:
             self._load_factor = 1.0
             if self.track is not None:  # weight and centrifugal force normal to the canted track plane
-                self._load_factor = (math.cos(g[6]) - V * V * g[5] * math.sin(g[6]) / self.gravity)
+                self._load_factor = (math.cos(g[PHI_REF]) - V * V * g[KAPPA_REF] * math.sin(g[PHI_REF]) / self.gravity)
             self._load_transfer(pts)
         for wheel, rho, delta, N, row, o, n, ex, et, xi in pts:
             fx, fy, mz = self._creep(N, xi, row, o)
@@ -389,7 +390,7 @@ class WheelRailElement:
                 if best[wheel] is None or N > best[wheel][0]:
                     best[wheel] = (N, delta, xi, (fx, fy, mz), y + rho[1])
         if self.track is not None:  # back from the local track axes to the vehicle frame
-            F, M = _to_frame(F, g[2], g[3]), _to_frame(M, g[2], g[3])
+            F, M = _to_frame(F, g[PSI], g[PHI]), _to_frame(M, g[PSI], g[PHI])
         # gyroscopic couple of the nominal spin (absolute yaw and roll rates)
         M[0] += self._Iy * Omega * (angvel[2] + frame_rate[1])
         M[2] -= self._Iy * Omega * (angvel[0] + frame_rate[0])
@@ -447,7 +448,7 @@ class WheelRailElement:
         y = y - y_track
         if self.track is None:
             return y
-        return y - self.track(self.speed.distance(t))[0][0]
+        return y - self.track(self.speed.distance(t))[0][Y]
 
     def wheelset_state(self, q, v, i0: int):
         """(disp, rot, vel, angvel) of the wheelset relative to its (flexible) track from the full
