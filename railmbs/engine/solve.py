@@ -89,14 +89,12 @@ def _newton(model: Model, q: np.ndarray, v: np.ndarray, tol: float, max_iter: in
     v[rest] = 0.0
     ss = _settings(model)
 
-    def residual(q, v):
-        x = np.concatenate([q, v])
-        _set_state(model, x)
-        M = _matrices(model, ss)[0] if residual.M is None else residual.M
-        residual.M = M
-        return (M @ accelerations(model, x))[rows]  # generalised forces
+    _set_state(model, np.concatenate([q, v]))
+    M0 = _matrices(model, ss)[0]  # mass matrix of the starting state, turns accelerations into forces
 
-    residual.M = None
+    def residual(q, v):
+        return (M0 @ accelerations(model, np.concatenate([q, v])))[rows]  # generalised forces
+
     step = np.inf
     r = residual(q, v)
     for _ in range(max_iter):

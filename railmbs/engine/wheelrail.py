@@ -250,9 +250,7 @@ class WheelRailElement:
 
     def rigid_contact_height(self) -> float:
         """Wheelset vertical displacement (m) at which the centred wheelset touches both rails."""
-        if isinstance(self.contact, ConicalContact):
-            return 0.0
-        return float(self._row(0.0)[0][0])
+        return self.rigid_contact(0.0)[0]
 
     def _row(self, y: float):
         """Table row at y (monotone cubic Hermite) and the slopes dz_r/dy, dphi_r/dy of its first two columns."""
