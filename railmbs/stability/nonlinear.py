@@ -31,6 +31,9 @@ import numpy as np
 
 from .. import __version__
 from ..engine import Model, simulate
+from ..engine.solve import SOLVERS
+
+IMPLICIT_STEP = 2.5e-4  # s, implicit solver's default fixed step
 
 METHODS = ("continuation", "ramping", "sweep")
 
@@ -43,7 +46,10 @@ class CriticalSpeedOptions:
     t_run: s per run; decay_threshold: m; rtol, atol: integrator tolerances; ramp_rates: m/s^2
     (negative); disturbance: m (lateral displacement of every body for sweeps and the first run);
     max_extensions: how often a run that is still growing or decaying is extended; v_min: m/s, the
-    lowest speed searched; extended: sweep with more initial conditions.
+    lowest speed searched; extended: sweep with more initial conditions; solver: ``"dopri5"``
+    (adaptive, rtol/atol) or ``"implicit"`` (generalized-alpha with the fixed step ``step``, s; see
+    :func:`railmbs.engine.simulate`); ``step`` defaults to 0.01 s (DOPRI5's step cap) and 2.5e-4 s
+    (implicit, the step validated on the Cooperrider truck).
     """
 
     resolution: float = 0.1
@@ -57,6 +63,8 @@ class CriticalSpeedOptions:
     max_extensions: int = 2
     v_min: float = 5.0
     extended: bool = False
+    solver: str = "dopri5"
+    step: float | None = None
 
     def __post_init__(self) -> None:
         if self.resolution <= 0:
@@ -65,8 +73,18 @@ class CriticalSpeedOptions:
             raise ValueError(f"speed_step must be positive (m/s), got {self.speed_step}")
         if self.t_run <= 0:
             raise ValueError(f"t_run must be positive (s), got {self.t_run}")
+        if self.solver not in SOLVERS:
+            raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
+        if self.step is not None and self.step <= 0:
+            raise ValueError(f"step must be positive (s), got {self.step}")
         if any(r >= 0 for r in self.ramp_rates):
             raise ValueError(f"ramp_rates must be negative decelerations (m/s^2), got {self.ramp_rates}")
+
+
+    def integrator(self) -> dict:
+        """Keyword arguments of :func:`simulate` for one run."""
+        return {"rtol": self.rtol, "atol": self.atol, "output_step": 0.005, "solver": self.solver,
+                "max_step": self.step or (IMPLICIT_STEP if self.solver == "implicit" else 0.01)}
 
 
 @dataclass
@@ -171,8 +189,7 @@ class _Runner:
         """Run at speed v from state, extending while the motion still grows or decays."""
         x = state
         for _ in range(self.opt.max_extensions + 1):
-            tr = simulate(self.model, self.opt.t_run, x, speed=v, rtol=self.opt.rtol, atol=self.opt.atol,
-                          output_step=0.005)
+            tr = simulate(self.model, self.opt.t_run, x, speed=v, **self.opt.integrator())
             self.res.run["simulated_s"] = self.res.run.get("simulated_s", 0.0) + float(tr.t[-1])
             st, amp = classify(tr, self.observe, self.opt.decay_threshold)
             x = tr.final_state
@@ -305,8 +322,7 @@ def _ramping(r: _Runner, v_start: float) -> None:
     found = []
     for rate in r.opt.ramp_rates:
         t_end = (v_start - r.opt.v_min) / -rate
-        tr = simulate(r.model, t_end, x0, speed=v_start, accel=rate, rtol=r.opt.rtol, atol=r.opt.atol,
-                      output_step=0.005)
+        tr = simulate(r.model, t_end, x0, speed=v_start, accel=rate, **r.opt.integrator())
         r.res.run["simulated_s"] += float(tr.t[-1])
         if tr.status != "completed" and tr.status != "derailed":
             r.res.status, r.res.message = tr.status, f"ramp at {rate} m/s^2: {tr.message}"
