@@ -73,6 +73,13 @@ def main() -> None:
     print(f"  Exudyn DOPRI5: {T_END / t_exu:8.1f} sim-s/wall-s ({tr.status})")
     print(f"  scipy RK45 on the numpy reference: {T_END / t_sp:8.1f} sim-s/wall-s ({sol.nfev} RHS evaluations)")
     print(f"  ratio Exudyn / scipy: {t_sp / t_exu:.2f}")
+    t0 = time.perf_counter()
+    tri = simulate(m, T_END, x0, speed=V, solver="implicit", max_step=1e-3, rtol=1e-8, atol=1e-12)
+    t_imp = time.perf_counter() - t0
+    sol_ref = solve_ivp(lambda t, z: A @ z, (0, T_END), z0, t_eval=tri.t, rtol=1e-11, atol=1e-15)
+    err = np.max(np.abs(sol_ref.y[0] - tri["frame wheelset 1.y"])) / 1e-3
+    print(f"  Exudyn implicit, h = 1 ms: {T_END / t_imp:8.1f} sim-s/wall-s (max error {err:.1e} of the disturbance); "
+          f"ratio to scipy {t_sp / t_imp:.2f}")
 
     cr = _cooperrider()
     for normal in ("elastic", "kinematic"):
@@ -94,6 +101,16 @@ def main() -> None:
         print(f"Cooperrider truck ({normal} normal contact, SHE) at {V} m/s, 1 s, rtol 1e-6: "
               f"{1.0 / wall:.2f} sim-s/wall-s; {n_calls} wheel-rail calls x {per_call * 1e6:.0f} us = "
               f"{n_calls * per_call:.2f} s of {wall:.2f} s wall ({n_calls * per_call / wall:.0%} in user functions)")
+        y_ref = trt["truck leading wheelset.y"]
+        for h in (2.5e-4, 5e-4):
+            c0 = calls[0]
+            t0 = time.perf_counter()
+            tri = simulate(mt, 1.0, x0, speed=V, solver="implicit", max_step=h, output_step=0.01)
+            w_i = time.perf_counter() - t0
+            y = tri["truck leading wheelset.y"]
+            env = 0.5 * np.ptp(y[tri.t >= 0.5]) / (0.5 * np.ptp(y_ref[trt.t >= 0.5])) - 1
+            print(f"  implicit h = {h * 1e3:g} ms: {1.0 / w_i:.2f} sim-s/wall-s ({wall / w_i:.1f}x DOPRI5), "
+                  f"{calls[0] - c0 - 2 * tri.t.size} wheel-rail calls, envelope over 0.5-1 s {env:+.2%} of DOPRI5")
 
 
 if __name__ == "__main__":

@@ -141,6 +141,9 @@ def critical(
     resolution: float = typer.Option(0.1, help="resolution of v_n (m/s)"),
     speed_step: float = typer.Option(5.0, "--speed-step", help="coarse speed step (m/s)"),
     t_run: float = typer.Option(4.0, "--t-run", help="simulated time per run (s)"),
+    solver: str = typer.Option("dopri5", help="dopri5 (adaptive explicit) or implicit (generalized-alpha, "
+                               "fixed step; 3-6x faster with elastic contact)"),
+    step: float | None = typer.Option(None, help="step (s): DOPRI5's cap (0.01) or the implicit step (2.5e-4)"),
     param: list[str] = typer.Option([], "--param", help="builder parameter name=value (repeatable)"),
     json_out: Path | None = typer.Option(None, "--json", help="write the result as JSON"),
     csv: Path | None = typer.Option(None, help="write the runs as CSV"),
@@ -154,7 +157,8 @@ def critical(
     if method not in ("continuation", "ramping", "sweep"):
         _fail(f"--method must be continuation, ramping or sweep, got {method!r}")
     try:
-        opt = CriticalSpeedOptions(resolution=resolution, speed_step=speed_step, t_run=t_run, v_min=v_min)
+        opt = CriticalSpeedOptions(resolution=resolution, speed_step=speed_step, t_run=t_run, v_min=v_min,
+                                   solver=solver, step=step)
     except ValueError as exc:
         _fail(str(exc))
     veh = _load(target, param)

@@ -81,6 +81,8 @@ def test_critical_command_rejects_bad_input():
     assert res.exit_code == 2 and "radius must be a positive number (m)" in res.output
     res = runner.invoke(app, ["critical", "vehicles/cooperrider.py:wheelset", "--param", "mass=3"])
     assert res.exit_code == 2 and "takes no parameter" in res.output
+    res = runner.invoke(app, ["critical", "vehicles/cooperrider.py:wheelset", "--solver", "rk4"])
+    assert res.exit_code == 2 and "solver must be one of" in res.output
 
 
 def test_curving_example_runs(tmp_path):

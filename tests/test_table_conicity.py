@@ -119,3 +119,40 @@ def test_reading_the_dytsi_table_and_cross_checking_kalker():
     tg = table_conicity(ct, [3e-3])
     print("DYTSI table: equivalent conicity at 3 mm", tg[0])
     assert np.isfinite(tg[0])
+
+
+def test_rsgeo_table_for_the_engine_reproduces_its_ellipses_and_geometry():
+    """The RSGEO file made usable by the wheel-rail element: the relative curvatures recovered from
+    the tabulated semi-axes give those semi-axes back under the tabulated normal force (Hertz), and
+    the contact points sit at y +- a_w and r0 - r."""
+    from railmbs.contact import rsgeo_contact_table
+    from railmbs.contact.hertz import effective_modulus, hertz_coefficients, scale_coefficients
+
+    rs = read_rsgeo(DATA / "contact" / "rsgeo_s1002_uic60_1in40_dytsi.dat")
+    ct = rsgeo_contact_table(rs, E=2.1e11, nu=0.27, r0=0.425)
+    assert ct.r0 == 0.425 and ct.description["rigid_contact"] is False
+    es = effective_modulus(2.1e11, 0.27)
+    worst = 0.0
+    for y in (-0.012, -0.004, 0.0, 0.003, 0.0075, 0.009):
+        k = int(np.argmin(np.abs(ct.y - y)))
+        for side, sgn in (("left", 1.0), ("right", -1.0)):
+            j = int(np.argmin(np.abs(rs.y - sgn * ct.y[k])))
+            A, B = ct[f"{side}_A"][k], ct[f"{side}_B"][k]
+            a, b, _ = scale_coefficients(hertz_coefficients(A, B), A, B, rs["normal_force"][j], es)
+            worst = max(worst, abs(a / rs["a"][j] - 1), abs(b / rs["b"][j] - 1))
+            assert ct[f"{side}_delta"][k] == pytest.approx(rs["delta"][j], abs=1e-12)
+            assert ct[f"{side}_y_track"][k] == pytest.approx(ct.y[k] + sgn * rs["a_w"][j], abs=1e-12)
+            assert ct[f"{side}_z_track"][k] == pytest.approx(0.425 - rs["r"][j], abs=1e-12)
+    print(f"largest semi-axis round-trip error {worst:.2e}")
+    assert worst < 1e-3
+    with pytest.raises(ValueError, match="nu"):
+        rsgeo_contact_table(rs, nu=0.6)
+
+
+def test_rsgeo_table_refuses_elastic_normal_contact(cooperrider):
+    from railmbs.engine import assemble
+
+    with pytest.raises(ValueError, match="elastic normal contact needs the rigid-contact height.*kinematic"):
+        assemble(cooperrider.truck(table="rsgeo", normal="elastic"), 50.0)
+    with pytest.raises(ValueError, match="table must be"):
+        cooperrider.truck(table="kik")

@@ -23,8 +23,9 @@ G = E / (2 (1 - nu)) = 1.438e11 Pa; pass ``G=DYTSI_G`` to reproduce that choice.
 from __future__ import annotations
 
 from functools import lru_cache
+from importlib.resources import files
 
-from railmbs.contact import build_contact_table, wheel_rail_geometry
+from railmbs.contact import build_contact_table, read_rsgeo, rsgeo_contact_table, wheel_rail_geometry
 from railmbs.vehicle import (
     BogieFrame,
     CarBody,
@@ -73,6 +74,15 @@ Z_CAR = R0 + H1 + H2  # 2.0596 m
 # §2.3 preloads
 F_SEC = M_CAR * G_ACC / 4  # 108 861.6 N per secondary vertical spring
 F_PRIM = (M_CAR + 2 * M_FRAME) * G_ACC / 8  # 61 589.4 N per primary vertical spring
+
+
+@lru_cache(maxsize=2)
+def rsgeo_table(nu: float = NU):
+    """Kik's RSGEO table of S1002 on UIC60 1:40 shipped with DYTSI (sheet §3.2), the table of the
+    published model; for quasi-static (kinematic) normal forces. Its flange contact starts near
+    7.9 mm, against 6.3 mm for our geometry at gauge 1435 mm and flange-back spacing 1360 mm."""
+    path = files("railmbs.contact") / "data" / "rsgeo_s1002_uic60_1in40_dytsi.dat"
+    return rsgeo_contact_table(read_rsgeo(path), E=E_STEEL, nu=nu, r0=R0)
 
 
 @lru_cache(maxsize=4)
@@ -126,11 +136,22 @@ def _truck_elements(tag: str, x_frame: float, upper: str):
     return frame, wheelsets, elements
 
 
+def _table(table: str, table_dy: float, nu: float):
+    if table == "railmbs":
+        return contact_table(table_dy)
+    if table == "rsgeo":
+        return rsgeo_table(nu)
+    raise ValueError(f"table must be 'railmbs' (our S1002/UIC60 1:40 geometry) or 'rsgeo' (DYTSI's RSGEO file), "
+                     f"got {table!r}")
+
+
 def truck(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU, table_dy: float = 1e-5,
-          normal: str = "elastic", two_point: bool = True) -> VehicleSpec:
-    """The Cooperrider truck alone under a car body held fixed (sheet §5); frame centre at x = 0."""
+          normal: str = "elastic", two_point: bool = True, table: str = "railmbs") -> VehicleSpec:
+    """The Cooperrider truck alone under a car body held fixed (sheet §5); frame centre at x = 0.
+
+    ``table="rsgeo"`` uses the published model's RSGEO table (``normal="kinematic"`` only)."""
     frame, wheelsets, elements = _truck_elements("truck", 0.0, "ground")
-    contact = TableContact(contact_table(table_dy), E=E_STEEL, nu=nu, two_point=two_point)
+    contact = TableContact(_table(table, table_dy, nu), E=E_STEEL, nu=nu, two_point=two_point)
     wheel_load = (2 * F_PRIM + M_WS * G_ACC) / 2  # 66 602.3 N (§2.3)
     return VehicleSpec("Cooperrider truck", (frame, *wheelsets), tuple(elements), contact, _creep(law, G, nu, mu),
                        normal=normal, wheel_load=wheel_load)

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from .ellipse import ellipse_columns
-from .hertz import HertzCoefficients, effective_modulus, scale_coefficients
+from .hertz import HertzCoefficients, effective_modulus, hertz_coefficients, scale_coefficients
 from .table import ContactTable
 
 RSGEO_FIELDS = ("y", "normal_force", "delta", "a", "b", "a_w", "r", "c11", "c22", "c23", "z_contact",
@@ -152,3 +152,57 @@ def write_rsgeo(table: ContactTable, path: str | Path, wheel_load: float, E: flo
         fh.write("\t".join(RSGEO_HEADER) + "\n")
         np.savetxt(fh, arr, fmt="%.10e", delimiter=" ")
     return cols["n_conformal"]
+
+
+def _curvatures_from_ellipse(a: np.ndarray, b: np.ndarray, N: np.ndarray, e_star: float) -> tuple:
+    """Relative curvatures A, B (1/m) whose Hertz ellipse under the normal force N (N) has the
+    semi-axes a (rolling), b (lateral) (m). The axis ratio fixes B/A (monotone, inverted on a
+    logarithmic grid), the size then fixes A + B."""
+    ratios = np.geomspace(1e-3, 1e3, 1201)
+    h = [hertz_coefficients(1.0, k) for k in ratios]
+    log_ab = np.log([c.m / c.n for c in h])  # a/b grows with B/A (the ellipse is long where curvature is small)
+    m = np.array([c.m for c in h])
+    target = np.log(a / b)
+    if np.any(target < log_ab[0]) or np.any(target > log_ab[-1]):
+        raise RsgeoError("RSGEO semi-axis ratio a/b outside the Hertz range of B/A in [1e-3, 1e3]")
+    k = np.exp(np.interp(target, log_ab, np.log(ratios)))
+    mk = np.interp(target, log_ab, m)
+    s = 3.0 * N * mk**3 / (4.0 * e_star * a**3)  # A + B
+    A = s / (1.0 + k)
+    return A, k * A
+
+
+def rsgeo_contact_table(rs: RsgeoTable, E: float = 2.1e11, nu: float = 0.27, r0: float | None = None) -> ContactTable:
+    """A :class:`ContactTable` the wheel-rail element can use from an RSGEO table, for
+    quasi-static (``kinematic``) normal forces.
+
+    Per wheel (left at +y, right looked up at -y as in the DTU tools): contact angle, rolling radius
+    and the contact point at (y +- a_w, r0 - r) in the track frame; the relative curvatures A, B are
+    recovered from the tabulated semi-axes a, b at the tabulated normal force with Young's modulus
+    ``E`` (Pa) and Poisson ratio ``nu`` (-), so that the element's Hertz ellipse reproduces the table
+    at that load and scales with N^(1/3) away from it. An RSGEO table carries no rigid-contact height
+    and roll of the wheelset; those columns are zero, and elastic normal contact is refused. ``r0`` (m)
+    is the nominal rolling radius the table is declared for (default: its radius at y = 0); the
+    nominal spin uses the tabulated radius at y = 0 either way."""
+    if not (E > 0):
+        raise ValueError(f"E must be positive (Pa), got {E}")
+    if not (0 <= nu < 0.5):
+        raise ValueError(f"nu must lie in [0, 0.5), got {nu}")
+    base = rs.to_contact_table()
+    grid = base.y
+    e_star = effective_modulus(E, nu)
+    r0 = float(base("left_r", 0.0)) if r0 is None else float(r0)
+    cols, data = ["z", "phi"], [np.zeros(grid.size), np.zeros(grid.size)]
+    for side, sgn in (("left", 1.0), ("right", -1.0)):
+        a, b, N = base[f"{side}_a"], base[f"{side}_b"], base[f"{side}_normal_force"]
+        A, B = _curvatures_from_ellipse(a, b, N, e_star)
+        a_w = base[f"{side}_a_w"]
+        fields = {"r": base[f"{side}_r"], "delta": base[f"{side}_delta"], "a_w": a_w,
+                  "y_track": grid + sgn * a_w, "z_track": r0 - base[f"{side}_r"], "A": A, "B": B,
+                  "wheel_y": a_w - a_w[grid.size // 2], "a_rsgeo": a, "b_rsgeo": b}
+        for f, v in fields.items():
+            cols.append(f"{side}_{f}")
+            data.append(v)
+    desc = dict(base.description)
+    desc.update({"source": "RSGEO file", "rigid_contact": False, "E_Pa": E, "nu": nu})
+    return ContactTable(grid, np.column_stack(data), tuple(cols), r0, description=desc)
