@@ -164,3 +164,41 @@ def test_simulation_continues_from_its_final_state(wheelset_model):
 def test_bad_vehicle_input_fails_at_build_time(build, match):
     with pytest.raises(SpecError, match=match):
         build()
+
+
+def _chain_eigenvalues(m1, m2, k1, c1, k2):
+    """Two masses in a chain: m1 on (k1, c1) to m2, m2 on k2 to ground; first-order eigenvalues."""
+    M = np.diag([m1, m2])
+    K = np.array([[k1, -k1], [-k1, k1 + k2]])
+    C = np.array([[c1, -c1], [-c1, c1]])
+    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    return np.linalg.eigvals(A)
+
+
+def test_full_car_body_bounce_and_pitch_match_the_suspension_chain(cooperrider):
+    """Four-axle car: the car body's bounce and pitch eigenvalues from the Exudyn linearisation
+    against two-mass chains built from the data sheet (car body on the secondary springs and
+    dampers, frames on the primary springs, wheelsets on the much stiffer Hertz contact taken as
+    ground). Pitch also gets the secondary longitudinal springs h2 below the body's centre of mass
+    and the frames' antisymmetric bounce. Assembly errors (a missing spring, a wrong lever arm, a
+    wrong inertia) move these by far more than the tolerance."""
+    cr = cooperrider
+    m = assemble(cr.car(table_dy=TABLE_DY), 20.0)
+    ev = linearise(m, speed=20.0).eigenvalues
+    ks, cs, kp = 4 * cr.K5, 4 * cr.D1, 8 * cr.K3  # whole car
+    bounce = _chain_eigenvalues(cr.M_CAR, 2 * cr.M_FRAME, ks, cs, kp)
+    klong, clong = 4 * cr.K6 * cr.H2**2, 4 * cr.D6 * cr.H2**2
+    u = cr.U1
+    # pitch theta of the body and antisymmetric frame bounce w (front +w, rear -w), in units of u1 theta
+    M = np.diag([cr.I_CAR[1] / u**2, 2 * cr.M_FRAME])
+    K = np.array([[ks + klong / u**2, -ks], [-ks, ks + kp]])
+    C = np.array([[cs + clong / u**2, -cs], [-cs, cs]])
+    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    pitch = np.linalg.eigvals(A)
+    for name, ref_ev in (("bounce", bounce), ("pitch", pitch)):
+        body = ref_ev[np.argmin(np.abs(ref_ev))]  # the low (car-body) mode of the chain
+        got = ev[np.argmin(np.abs(ev - body))]
+        rel = abs(got - body) / abs(body)
+        print(f"car body {name}: Exudyn {got:.5f}, chain {body:.5f} 1/s ({abs(body.imag) / (2 * np.pi):.3f} Hz), "
+              f"relative difference {rel:.2e}")
+        assert rel < 2e-3

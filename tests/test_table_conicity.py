@@ -123,14 +123,15 @@ def test_reading_the_dytsi_table_and_cross_checking_kalker():
 
 def test_rsgeo_table_for_the_engine_reproduces_its_ellipses_and_geometry():
     """The RSGEO file made usable by the wheel-rail element: the relative curvatures recovered from
-    the tabulated semi-axes give those semi-axes back under the tabulated normal force (Hertz), and
-    the contact points sit at y +- a_w and r0 - r."""
+    the tabulated semi-axes give those semi-axes back under the tabulated normal force (Hertz), the
+    contact points sit at y +- a_w and the tabulated rail height, and the rigid-contact height and
+    roll put both axle ends above their contact points."""
     from railmbs.contact import rsgeo_contact_table
     from railmbs.contact.hertz import effective_modulus, hertz_coefficients, scale_coefficients
 
     rs = read_rsgeo(DATA / "contact" / "rsgeo_s1002_uic60_1in40_dytsi.dat")
     ct = rsgeo_contact_table(rs, E=2.1e11, nu=0.27, r0=0.425)
-    assert ct.r0 == 0.425 and ct.description["rigid_contact"] is False
+    assert ct.r0 == 0.425
     es = effective_modulus(2.1e11, 0.27)
     worst = 0.0
     for y in (-0.012, -0.004, 0.0, 0.003, 0.0075, 0.009):
@@ -142,17 +143,19 @@ def test_rsgeo_table_for_the_engine_reproduces_its_ellipses_and_geometry():
             worst = max(worst, abs(a / rs["a"][j] - 1), abs(b / rs["b"][j] - 1))
             assert ct[f"{side}_delta"][k] == pytest.approx(rs["delta"][j], abs=1e-12)
             assert ct[f"{side}_y_track"][k] == pytest.approx(ct.y[k] + sgn * rs["a_w"][j], abs=1e-12)
-            assert ct[f"{side}_z_track"][k] == pytest.approx(0.425 - rs["r"][j], abs=1e-12)
+            assert ct[f"{side}_z_track"][k] == pytest.approx(rs["z_contact"][j], abs=1e-12)
+        h_l = ct["z"][k] + 0.425 + ct["phi"][k] * ct["left_a_w"][k]
+        h_r = ct["z"][k] + 0.425 - ct["phi"][k] * ct["right_a_w"][k]
+        assert h_l == pytest.approx(ct["left_z_track"][k] + ct["left_r"][k], abs=1e-12)
+        assert h_r == pytest.approx(ct["right_z_track"][k] + ct["right_r"][k], abs=1e-12)
+    k9 = int(np.argmin(np.abs(ct.y - 0.009)))
+    assert ct["z"][k9] - ct["z"][ct.y.size // 2] > 2e-3  # the wheelset rises on the flange
     print(f"largest semi-axis round-trip error {worst:.2e}")
     assert worst < 1e-3
     with pytest.raises(ValueError, match="nu"):
         rsgeo_contact_table(rs, nu=0.6)
 
 
-def test_rsgeo_table_refuses_elastic_normal_contact(cooperrider):
-    from railmbs.engine import assemble
-
-    with pytest.raises(ValueError, match="elastic normal contact needs the rigid-contact height.*kinematic"):
-        assemble(cooperrider.truck(table="rsgeo", normal="elastic"), 50.0)
+def test_unknown_cooperrider_table_is_refused(cooperrider):
     with pytest.raises(ValueError, match="table must be"):
         cooperrider.truck(table="kik")

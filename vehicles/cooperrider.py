@@ -79,8 +79,8 @@ F_PRIM = (M_CAR + 2 * M_FRAME) * G_ACC / 8  # 61 589.4 N per primary vertical sp
 @lru_cache(maxsize=2)
 def rsgeo_table(nu: float = NU):
     """Kik's RSGEO table of S1002 on UIC60 1:40 shipped with DYTSI (sheet §3.2), the table of the
-    published model; for quasi-static (kinematic) normal forces. Its flange contact starts near
-    7.9 mm, against 6.3 mm for our geometry at gauge 1435 mm and flange-back spacing 1360 mm."""
+    published model. Its flange contact starts near 7.9 mm, against 6.3 mm for our geometry at
+    gauge 1435 mm and flange-back spacing 1360 mm."""
     path = files("railmbs.contact") / "data" / "rsgeo_s1002_uic60_1in40_dytsi.dat"
     return rsgeo_contact_table(read_rsgeo(path), E=E_STEEL, nu=nu, r0=R0)
 
@@ -149,7 +149,7 @@ def truck(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = M
           normal: str = "elastic", two_point: bool = True, table: str = "railmbs") -> VehicleSpec:
     """The Cooperrider truck alone under a car body held fixed (sheet §5); frame centre at x = 0.
 
-    ``table="rsgeo"`` uses the published model's RSGEO table (``normal="kinematic"`` only)."""
+    ``table="rsgeo"`` uses the published model's RSGEO table (single-point contact)."""
     frame, wheelsets, elements = _truck_elements("truck", 0.0, "ground")
     contact = TableContact(_table(table, table_dy, nu), E=E_STEEL, nu=nu, two_point=two_point)
     wheel_load = (2 * F_PRIM + M_WS * G_ACC) / 2  # 66 602.3 N (§2.3)

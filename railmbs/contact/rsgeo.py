@@ -173,17 +173,18 @@ def _curvatures_from_ellipse(a: np.ndarray, b: np.ndarray, N: np.ndarray, e_star
 
 
 def rsgeo_contact_table(rs: RsgeoTable, E: float = 2.1e11, nu: float = 0.27, r0: float | None = None) -> ContactTable:
-    """A :class:`ContactTable` the wheel-rail element can use from an RSGEO table, for
-    quasi-static (``kinematic``) normal forces.
+    """A :class:`ContactTable` the wheel-rail element can use, from an RSGEO table.
 
     Per wheel (left at +y, right looked up at -y as in the DTU tools): contact angle, rolling radius
-    and the contact point at (y +- a_w, r0 - r) in the track frame; the relative curvatures A, B are
-    recovered from the tabulated semi-axes a, b at the tabulated normal force with Young's modulus
-    ``E`` (Pa) and Poisson ratio ``nu`` (-), so that the element's Hertz ellipse reproduces the table
-    at that load and scales with N^(1/3) away from it. An RSGEO table carries no rigid-contact height
-    and roll of the wheelset; those columns are zero, and elastic normal contact is refused. ``r0`` (m)
-    is the nominal rolling radius the table is declared for (default: its radius at y = 0); the
-    nominal spin uses the tabulated radius at y = 0 either way."""
+    and the contact point at (y +- a_w, z_c) in the track frame, z_c the tabulated vertical rail
+    contact coordinate. The rigid-contact height and roll of the wheelset follow to first order
+    from the axle heights above the two contact points, h = z_c + r: the axle passes through both,
+    phi = (h_L - h_R)/(a_w,L + a_w,R) and z = h_L - phi a_w,L - r0. The relative curvatures A, B are recovered from the
+    tabulated semi-axes a, b at the tabulated normal force with Young's modulus ``E`` (Pa) and
+    Poisson ratio ``nu`` (-), so the element's Hertz ellipse reproduces the table at that load and
+    scales with N^(1/3) away from it. ``r0`` (m) is the nominal rolling radius the table is
+    declared for (default: its radius at y = 0); the nominal spin uses the tabulated radius at
+    y = 0 either way."""
     if not (E > 0):
         raise ValueError(f"E must be positive (Pa), got {E}")
     if not (0 <= nu < 0.5):
@@ -192,17 +193,22 @@ def rsgeo_contact_table(rs: RsgeoTable, E: float = 2.1e11, nu: float = 0.27, r0:
     grid = base.y
     e_star = effective_modulus(E, nu)
     r0 = float(base("left_r", 0.0)) if r0 is None else float(r0)
-    cols, data = ["z", "phi"], [np.zeros(grid.size), np.zeros(grid.size)]
+    h = {side: base[f"{side}_z_track"] + base[f"{side}_r"] for side in ("left", "right")}
+    span = base["left_a_w"] + base["right_a_w"]
+    cols = ["z", "phi"]
+    phi = (h["left"] - h["right"]) / span
+    data = [h["left"] - phi * base["left_a_w"] - r0, phi]
     for side, sgn in (("left", 1.0), ("right", -1.0)):
         a, b, N = base[f"{side}_a"], base[f"{side}_b"], base[f"{side}_normal_force"]
         A, B = _curvatures_from_ellipse(a, b, N, e_star)
         a_w = base[f"{side}_a_w"]
         fields = {"r": base[f"{side}_r"], "delta": base[f"{side}_delta"], "a_w": a_w,
-                  "y_track": grid + sgn * a_w, "z_track": r0 - base[f"{side}_r"], "A": A, "B": B,
-                  "wheel_y": a_w - a_w[grid.size // 2], "a_rsgeo": a, "b_rsgeo": b}
+                  "y_track": grid + sgn * a_w, "z_track": base[f"{side}_z_track"], "A": A, "B": B,
+                  "wheel_y": a_w - a_w[grid.size // 2], "a_rsgeo": a, "b_rsgeo": b,
+                  "penetration_rsgeo": base[f"{side}_penetration"], "normal_force_rsgeo": N}
         for f, v in fields.items():
             cols.append(f"{side}_{f}")
             data.append(v)
     desc = dict(base.description)
-    desc.update({"source": "RSGEO file", "rigid_contact": False, "E_Pa": E, "nu": nu})
+    desc.update({"source": "RSGEO file", "E_Pa": E, "nu": nu})
     return ContactTable(grid, np.column_stack(data), tuple(cols), r0, description=desc)

@@ -198,10 +198,6 @@ class WheelRailElement:
             self.r_centre = ws.r0
         elif isinstance(self.contact, TableContact):
             t = self.contact.table
-            if self.normal == "elastic" and not t.description.get("rigid_contact", True):
-                raise ValueError(f"{ws.name}: elastic normal contact needs the rigid-contact height and roll of the "
-                                 "wheelset, which this table ({}) does not carry; use normal='kinematic'"
-                                 .format(t.description.get("source", "no source")))
             if abs(t.r0 - ws.r0) > 1e-9:
                 raise ValueError(f"{ws.name}: contact table r0 = {t.r0} m differs from the wheelset r0 = {ws.r0} m")
             self._prepare_table()

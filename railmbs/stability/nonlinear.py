@@ -315,44 +315,62 @@ def _continuation(r: _Runner, v_start: float) -> None:
     _bisect(r, v, v_hi, hunts, "stable hunting")
 
 
+RAMP_CHUNK = 5.0  # s: a ramp is integrated in pieces of this length and stops once the motion has died
+
+
+def _ramp(r: _Runner, x0: np.ndarray, v_start: float, rate: float):
+    """One ramp V(t) = v_start + rate t from the hunting state x0, integrated piecewise (each piece
+    continues from the last state and speed) until the running amplitude of the observed coordinate
+    stays below the decay threshold for 0.5 s, the speed reaches v_min, or the run derails or fails.
+    Returns (status, speed where the oscillation died or nan, message)."""
+    win = int(round(0.5 / 0.005))
+    ys, vs = [], []
+    x, v = x0, v_start
+    while v > r.opt.v_min:
+        t_end = min(RAMP_CHUNK, (v - r.opt.v_min) / -rate)
+        tr = simulate(r.model, t_end, x, speed=v, accel=rate, **r.opt.integrator())
+        r.res.run["simulated_s"] += float(tr.t[-1])
+        ys.append(tr[r.observe][1:] if ys else tr[r.observe])
+        vs.append(tr.speed[1:] if vs else tr.speed)
+        if tr.status != "completed":
+            return tr.status, float("nan"), f"ramp at {rate} m/s^2: {tr.message} (speed {tr.speed[-1]:.2f} m/s)"
+        x, v = tr.final_state, float(tr.speed[-1])
+        y, sp = np.concatenate(ys), np.concatenate(vs)
+        if y.size > 2 * win:
+            # running amplitude over windows of 0.5 s; the oscillation has died where it stays below threshold
+            amp = np.array([0.5 * np.ptp(y[k - win:k + 1]) for k in range(win, y.size)])
+            below = np.flatnonzero(amp < r.opt.decay_threshold)
+            if below.size and below[-1] == amp.size - 1:
+                # first window of the final quiet stretch; its start is where the motion had died
+                k = int(below[np.flatnonzero(np.diff(np.concatenate([[-2], below])) > 1)[-1]])
+                if amp.size - k > win:
+                    return "died", float(sp[k]), ""
+    return "not_found", float("nan"), f"ramp at {rate} m/s^2 reached v_min = {r.opt.v_min} m/s still hunting"
+
+
 def _ramping(r: _Runner, v_start: float) -> None:
     x0 = _start_hunting(r, v_start)
     if x0 is None:
         return
     found = []
     for rate in r.opt.ramp_rates:
-        t_end = (v_start - r.opt.v_min) / -rate
-        tr = simulate(r.model, t_end, x0, speed=v_start, accel=rate, **r.opt.integrator())
-        r.res.run["simulated_s"] += float(tr.t[-1])
-        if tr.status != "completed" and tr.status != "derailed":
-            r.res.status, r.res.message = tr.status, f"ramp at {rate} m/s^2: {tr.message}"
+        st, v_die, msg = _ramp(r, x0, v_start, rate)
+        if st != "died":
+            r.res.status, r.res.message = st, msg
             return
-        y = tr[r.observe]
-        # running amplitude over windows of 0.5 s; the oscillation dies where it falls below threshold
-        win = max(4, int(0.5 / 0.005))
-        amps = np.array([0.5 * np.ptp(y[max(0, k - win):k + 1]) for k in range(len(y))])
-        below = np.flatnonzero(amps[win:] < r.opt.decay_threshold) + win
-        if tr.status == "derailed":
-            r.res.status, r.res.message = "derailed", f"ramp at {rate} m/s^2: {tr.message}"
-            return
-        if below.size == 0:
-            r.res.status, r.res.message = "not_found", (f"ramp at {rate} m/s^2 reached {tr.speed[-1]:.2f} m/s "
-                                                        f"still hunting")
-            return
-        k = int(below[0])
-        # the window ends when the amplitude is gone; its start is where the motion had died
-        v_die = float(tr.speed[max(0, k - win)])
         found.append((rate, v_die))
         r.res.speeds.append(v_die)
-        r.res.amplitudes.append(float(amps[max(0, k - win)]))
+        r.res.amplitudes.append(0.0)
         r.res.states.append(f"ramp {rate} m/s^2: oscillation died")
+        if r.progress is not None:
+            r.progress(v_die, f"ramp {rate}", 0.0)
     (a1, v1), (a2, v2) = found
     v0 = v1 - (v2 - v1) / (a2 - a1) * a1  # linear extrapolation to zero deceleration
     r.res.v_nonlinear = float(v0)
     r.res.resolution = float(abs(v2 - v1))
     r.res.status = "converged"
     r.res.message = (f"oscillation died at {v1:.2f} m/s ({a1} m/s^2) and {v2:.2f} m/s ({a2} m/s^2); "
-                     f"extrapolated to zero rate: {v0:.2f} m/s")
+                     f"extrapolated to zero rate: {v0:.2f} m/s (resolution: the spread of the two rates)")
 
 
 def _sweep_states(r: _Runner) -> list[np.ndarray]:
