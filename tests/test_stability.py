@@ -106,6 +106,7 @@ def test_classify_distinguishes_decay_growth_and_limit_cycles():
 
         def __init__(self, y):
             self.y = y
+            self.t = t
 
         def __getitem__(self, k):
             return self.y
@@ -115,6 +116,13 @@ def test_classify_distinguishes_decay_growth_and_limit_cycles():
     assert classify(T(1e-3 * np.exp(-2 * t) * np.sin(30 * t)), "y", 1e-4)[0] in ("decaying", "decayed")
     assert classify(T(1e-5 * np.exp(1 * t) * np.sin(30 * t)), "y", 1e-4)[0] == "growing"
     assert classify(T(1e-6 * np.sin(30 * t)), "y", 1e-4)[0] == "decayed"
+    # a slow transient (4 %/s, as the Cooperrider truck near its Hopf point) passes for a limit cycle
+    # at the default 5 % per quarter of a 4 s run, and is told apart with a 2 % tolerance
+    slow = T(2e-3 * np.exp(-0.04 * t) * np.sin(30 * t))
+    assert classify(slow, "y", 1e-4)[0] == "hunting"
+    assert classify(slow, "y", 1e-4, steady_tolerance=0.02)[0] == "decaying"
+    with pytest.raises(ValueError, match="steady_tolerance"):
+        CriticalSpeedOptions(steady_tolerance=1.5)
 
 
 @pytest.mark.slow

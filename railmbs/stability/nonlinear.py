@@ -14,9 +14,9 @@ Three methods (True; Zboinski & Golofit-Stawinska):
 
 Each run is classified from the observed coordinate (default: lateral displacement of the first
 wheelset) over the second half of the run: ``decayed`` (amplitude below ``decay_threshold``),
-``hunting`` (amplitude kept within 5 % between the two quarters), ``growing``/``decaying`` (run
-extended, up to ``max_extensions`` times; still decaying then counts as decayed), or the run's own
-``derailed``/``failed`` status.
+``hunting`` (amplitude kept within ``steady_tolerance``, 5 %, between the two quarters),
+``growing``/``decaying`` (run extended, up to ``max_extensions`` times; still decaying then
+counts as decayed), or the run's own ``derailed``/``failed`` status.
 """
 
 from __future__ import annotations
@@ -43,8 +43,11 @@ class CriticalSpeedOptions:
     """Options with their units (documented defaults).
 
     resolution: m/s (bisection width); speed_step: m/s (coarse continuation and sweep step);
-    t_run: s per run; decay_threshold: m; rtol, atol: integrator tolerances; ramp_rates: m/s^2
-    (negative); disturbance: m (lateral displacement of every body for sweeps and the first run);
+    t_run: s per run; decay_threshold: m; steady_tolerance: the relative change of amplitude
+    between the last two quarters of a run that still counts as a sustained oscillation (see
+    :func:`classify`); rtol, atol: integrator
+    tolerances; ramp_rates: m/s^2 (negative); disturbance: m (lateral displacement of every body
+    for sweeps and the first run);
     max_extensions: how often a run that is still growing or decaying is extended; v_min: m/s, the
     lowest speed searched; extended: sweep with more initial conditions; solver: ``"dopri5"``
     (adaptive, rtol/atol) or ``"implicit"`` (generalized-alpha with the fixed step ``step``, s; see
@@ -56,6 +59,7 @@ class CriticalSpeedOptions:
     speed_step: float = 5.0
     t_run: float = 4.0
     decay_threshold: float = 1e-4
+    steady_tolerance: float = 0.05
     rtol: float = 1e-6
     atol: float = 1e-8
     ramp_rates: tuple[float, float] = (-2.0, -1.0)
@@ -71,6 +75,8 @@ class CriticalSpeedOptions:
             raise ValueError(f"resolution must be positive (m/s), got {self.resolution}")
         if self.speed_step <= 0:
             raise ValueError(f"speed_step must be positive (m/s), got {self.speed_step}")
+        if not 0 < self.steady_tolerance < 1:
+            raise ValueError(f"steady_tolerance must lie in (0, 1) (relative), got {self.steady_tolerance}")
         if self.t_run <= 0:
             raise ValueError(f"t_run must be positive (s), got {self.t_run}")
         if self.solver not in SOLVERS:
@@ -138,8 +144,14 @@ def _observed(model: Model, observe: str | None) -> str:
     return f"{ws.name}.y"
 
 
-def classify(traj, observe: str, threshold: float) -> tuple[str, float]:
-    """Classify a run from the observed coordinate's last half: returns (state, amplitude in m)."""
+def classify(traj, observe: str, threshold: float, steady_tolerance: float = 0.05) -> tuple[str, float]:
+    """Classify a run from the observed coordinate's last half: returns (state, amplitude in m).
+
+    With a1, a2 the half-peak-to-peak amplitudes of its two quarters: ``decayed`` if a2 is below
+    ``threshold`` (m), ``growing``/``decaying`` if a2 differs from a1 by more than the relative
+    ``steady_tolerance``, otherwise ``hunting``. The slowest envelope rate told from a limit cycle is
+    therefore about ln(1 + steady_tolerance) / (t_run / 4) (1/s): lengthen the runs for motions
+    that decay slowly (near a fold or a supercritical Hopf point)."""
     if traj.status != "completed":
         return traj.status, float("nan")
     y = traj[observe]
@@ -151,9 +163,9 @@ def classify(traj, observe: str, threshold: float) -> tuple[str, float]:
     a2 = 0.5 * float(np.ptp(q2))
     if a2 < threshold:
         return "decayed", a2
-    if a2 > 1.05 * a1:
+    if a2 > (1 + steady_tolerance) * a1:
         return "growing", a2
-    if a2 < 0.95 * a1:
+    if a2 < (1 - steady_tolerance) * a1:
         return "decaying", a2
     return "hunting", a2
 
@@ -191,7 +203,7 @@ class _Runner:
         for _ in range(self.opt.max_extensions + 1):
             tr = simulate(self.model, self.opt.t_run, x, speed=v, **self.opt.integrator())
             self.res.run["simulated_s"] = self.res.run.get("simulated_s", 0.0) + float(tr.t[-1])
-            st, amp = classify(tr, self.observe, self.opt.decay_threshold)
+            st, amp = classify(tr, self.observe, self.opt.decay_threshold, self.opt.steady_tolerance)
             x = tr.final_state
             if st not in ("growing", "decaying"):
                 break
