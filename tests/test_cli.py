@@ -53,6 +53,24 @@ def test_critical_command_writes_json_csv_and_plot(tmp_path):
     assert (tmp_path / "rl.png").stat().st_size > 1000
 
 
+def test_critical_command_with_the_implicit_solver(tmp_path):
+    """The solver options reach the runs and the result records them. (On this wheelset the 4.5 mm
+    start at 126.6 m/s lies next to the derailment boundary: with the implicit solver at 5e-4 s the
+    first run derails where DOPRI5 settles on the 6.3 mm flange cycle, so either outcome is a
+    reported status here; the solvers are compared in tests/test_solvers.py.)"""
+    out = tmp_path / "implicit.json"
+    res = runner.invoke(app, ["critical", "vehicles/cooperrider.py:wheelset", "--resolution", "2", "--speed-step", "20",
+                              "--t-run", "3", "--v-max", "150", "--solver", "implicit", "--step", "5e-4",
+                              "--json", str(out)])
+    assert res.exit_code == 0, res.output
+    import json
+
+    d = json.loads(out.read_text())
+    assert d["run"]["options"]["solver"] == "implicit" and d["run"]["options"]["step"] == 5e-4
+    assert d["status"] in ("converged", "derailed") and d["message"]
+    assert d["run"]["simulated_s"] > 0
+
+
 def test_critical_command_in_a_curve(tmp_path):
     """The command runs in a constant curve: eigenvalues about the stationary curving state at every
     speed and a continuation from 130 m/s. The S1002 wheelset's curving state sits next to the

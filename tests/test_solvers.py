@@ -73,3 +73,24 @@ def test_bad_solver_settings_are_refused():
         CriticalSpeedOptions(solver="euler")
     with pytest.raises(ValueError, match="step.*s"):
         CriticalSpeedOptions(solver="implicit", step=-1e-3)
+
+
+def test_implicit_solver_on_an_established_flange_contact_cycle(cooperrider):
+    """Cooperrider S1002 wheelset (quasi-static contact) on its 6.3 mm flange cycle at 126.6 m/s: the
+    implicit solver's amplitude converges with the step, to within 2 % of DOPRI5's. (Measured: 6.338 mm
+    at 5e-5 s and 6.341 mm at 1e-4 s against DOPRI5's 6.389 mm at rtol 1e-6 and 6.398 mm at 1e-8.)"""
+    from railmbs.stability import disturbed_everywhere
+
+    m = assemble(cooperrider.wheelset(), 126.61)
+    cycle = simulate(m, 6.0, disturbed_everywhere(m, 4.5e-3), speed=126.61, output_step=0.005).final_state
+    amp = {}
+    for solver, h in (("dopri5", 0.01), ("implicit", 1e-4), ("implicit", 2e-4)):
+        tr = simulate(m, 2.0, cycle, speed=126.61, solver=solver, max_step=h, output_step=0.002)
+        assert tr.success, tr.message
+        amp[(solver, h)] = 0.5 * np.ptp(tr["wheelset.y"][tr.t >= 1.0])
+    ref_amp, fine, coarse = amp[("dopri5", 0.01)], amp[("implicit", 1e-4)], amp[("implicit", 2e-4)]
+    print(f"flange cycle: DOPRI5 {ref_amp * 1e3:.4f} mm, implicit 1e-4 s {fine * 1e3:.4f} mm, "
+          f"2e-4 s {coarse * 1e3:.4f} mm")
+    assert ref_amp > 5e-3  # on the flange
+    assert abs(fine / ref_amp - 1) < 0.02
+    assert abs(fine - coarse) < 0.01 * fine
