@@ -98,6 +98,23 @@ def test_bad_options_name_parameter_and_unit():
         CriticalSpeedOptions(resolution=0.0)
     with pytest.raises(ValueError, match=r"ramp_rates .*m/s\^2"):
         CriticalSpeedOptions(ramp_rates=(1.0, -1.0))
+    with pytest.raises(ValueError, match=r"ramp_rates needs at least two"):
+        CriticalSpeedOptions(ramp_rates=(-1.0,))
+
+
+@pytest.mark.parametrize("p", [0.5, 2 / 3, 1.0])
+def test_ramp_extrapolation_recovers_the_lag_law(p):
+    """Synthetic ramps with a lag k |a|^p (p = 1/2 near a Hopf point, 2/3 near a fold): three rates
+    recover v0 and p; two rates assume p = 1 and are exact only then."""
+    from railmbs.stability.nonlinear import extrapolate_ramp
+
+    rates = (-2.0, -1.0, -0.5)
+    found = [(a, 110.0 - 8.0 * abs(a) ** p) for a in rates]
+    v0, k, pf = extrapolate_ramp(found)
+    assert v0 == pytest.approx(110.0, abs=0.05) and pf == pytest.approx(p, abs=0.011)
+    v2, _, p2 = extrapolate_ramp(found[:2])
+    assert p2 == 1.0
+    assert (abs(v2 - 110.0) < 1e-9) == (p == 1.0)
 
 
 def test_classify_distinguishes_decay_growth_and_limit_cycles():

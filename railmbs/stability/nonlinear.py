@@ -7,7 +7,8 @@ Three methods (True; Zboinski & Golofit-Stawinska):
   (always restarting from the hunting state) down to ``resolution``.
 * ``ramping``: from the hunting motion, decrease the speed slowly in one run and note where the
   oscillation dies. A ramp lags behind the true v_n by an amount that grows with the deceleration,
-  so two rates are run and v_n is extrapolated linearly to zero rate.
+  so several rates are run and v_n is extrapolated to zero rate (linearly from two rates; with
+  three or more the lag's power of the rate is fitted too, see :func:`extrapolate_ramp`).
 * ``sweep``: at each speed, runs from several initial conditions (default 4.5 mm lateral
   displacement of every body); hunting if any of them sustains an oscillation ("first" method);
   ``extended`` adds smaller and larger disturbances of both signs. Refined by bisection.
@@ -62,7 +63,7 @@ class CriticalSpeedOptions:
     steady_tolerance: float = 0.05
     rtol: float = 1e-6
     atol: float = 1e-8
-    ramp_rates: tuple[float, float] = (-2.0, -1.0)
+    ramp_rates: tuple[float, ...] = (-2.0, -1.0)
     disturbance: float = 4.5e-3
     max_extensions: int = 2
     v_min: float = 5.0
@@ -83,6 +84,8 @@ class CriticalSpeedOptions:
             raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
         if self.step is not None and self.step <= 0:
             raise ValueError(f"step must be positive (s), got {self.step}")
+        if len(self.ramp_rates) < 2 or len(set(self.ramp_rates)) != len(self.ramp_rates):
+            raise ValueError(f"ramp_rates needs at least two different decelerations (m/s^2), got {self.ramp_rates}")
         if any(r >= 0 for r in self.ramp_rates):
             raise ValueError(f"ramp_rates must be negative decelerations (m/s^2), got {self.ramp_rates}")
 
@@ -376,13 +379,37 @@ def _ramping(r: _Runner, v_start: float) -> None:
         r.res.states.append(f"ramp {rate} m/s^2: oscillation died")
         if r.progress is not None:
             r.progress(v_die, f"ramp {rate}", 0.0)
-    (a1, v1), (a2, v2) = found
-    v0 = v1 - (v2 - v1) / (a2 - a1) * a1  # linear extrapolation to zero deceleration
+    v0, k, p = extrapolate_ramp(found)
     r.res.v_nonlinear = float(v0)
-    r.res.resolution = float(abs(v2 - v1))
+    r.res.resolution = float(max(v for _, v in found) - min(v for _, v in found))
     r.res.status = "converged"
-    r.res.message = (f"oscillation died at {v1:.2f} m/s ({a1} m/s^2) and {v2:.2f} m/s ({a2} m/s^2); "
-                     f"extrapolated to zero rate: {v0:.2f} m/s (resolution: the spread of the two rates)")
+    died = ", ".join(f"{v:.2f} m/s ({a} m/s^2)" for a, v in found)
+    law = "linear in the rate" if len(found) == 2 else f"lag = {k:.3g} |a|^{p:.2f}"
+    r.res.message = (f"oscillation died at {died}; extrapolated to zero rate ({law}): {v0:.2f} m/s "
+                     f"(resolution: the spread of the rates)")
+
+
+def extrapolate_ramp(found: list[tuple[float, float]]) -> tuple[float, float, float]:
+    """The speed where the oscillation dies, extrapolated to zero deceleration from ramps
+    ``found = [(rate m/s^2, v_die m/s), ...]``: v_die = v0 - k |rate|^p. Two ramps: p = 1 (a lag
+    proportional to the rate). Three or more: p is fitted as well (least squares, p in [0.2, 2]);
+    slow passage through a bifurcation lags as |rate|^(1/2) near a Hopf point and |rate|^(2/3) near a
+    fold of the periodic branch, so a fitted p tells which. Returns (v0 m/s, k, p)."""
+    a = np.abs(np.array([f[0] for f in found], float))
+    v = np.array([f[1] for f in found], float)
+
+    def fit(p):
+        X = np.column_stack([np.ones_like(a), -(a**p)])
+        coef, *_ = np.linalg.lstsq(X, v, rcond=None)
+        return coef, float(np.sum((X @ coef - v) ** 2))
+
+    if len(found) == 2:
+        (v0, k), _ = fit(1.0)
+        return float(v0), float(k), 1.0
+    ps = np.linspace(0.2, 2.0, 181)
+    p = float(ps[int(np.argmin([fit(q)[1] for q in ps]))])
+    (v0, k), _ = fit(p)
+    return float(v0), float(k), p
 
 
 def _sweep_states(r: _Runner) -> list[np.ndarray]:
