@@ -392,9 +392,10 @@ def _ramping(r: _Runner, v_start: float) -> None:
 def extrapolate_ramp(found: list[tuple[float, float]]) -> tuple[float, float, float]:
     """The speed where the oscillation dies, extrapolated to zero deceleration from ramps
     ``found = [(rate m/s^2, v_die m/s), ...]``: v_die = v0 - k |rate|^p. Two ramps: p = 1 (a lag
-    proportional to the rate). Three or more: p is fitted as well (least squares, p in [0.2, 2]);
+    proportional to the rate). Three or more: p is fitted as well (least squares, p in [1/2, 1]):
     slow passage through a bifurcation lags as |rate|^(1/2) near a Hopf point and |rate|^(2/3) near a
-    fold of the periodic branch, so a fitted p tells which. Returns (v0 m/s, k, p)."""
+    fold of the periodic branch, so a fitted p tells which; smaller p have no such theory behind
+    them and make the extrapolation ill-conditioned. Returns (v0 m/s, k, p)."""
     a = np.abs(np.array([f[0] for f in found], float))
     v = np.array([f[1] for f in found], float)
 
@@ -406,7 +407,7 @@ def extrapolate_ramp(found: list[tuple[float, float]]) -> tuple[float, float, fl
     if len(found) == 2:
         (v0, k), _ = fit(1.0)
         return float(v0), float(k), 1.0
-    ps = np.linspace(0.2, 2.0, 181)
+    ps = np.linspace(0.5, 1.0, 51)
     p = float(ps[int(np.argmin([fit(q)[1] for q in ps]))])
     (v0, k), _ = fit(p)
     return float(v0), float(k), p
