@@ -1,12 +1,13 @@
 """Linear and nonlinear critical speeds."""
 
 import json
+import math
 
 import numpy as np
 import pytest
 
 from railmbs import reference as ref
-from railmbs.engine import assemble
+from railmbs.engine import assemble, linearise
 from railmbs.stability import (
     CriticalSpeedOptions,
     classify,
@@ -209,3 +210,53 @@ def test_acceptance_speed_is_the_minimum_over_friction(cooperrider):
     assert res.worst["mu"] in (0.15, 0.3)
     v015 = next(r.v_nonlinear for p, r in res.cases if p["mu"] == 0.15)
     assert 55.0 < v015 < 66.0  # the wheelset's v_n at mu = 0.15 (60.6 m/s by continuation at 0.1 m/s)
+
+
+@pytest.fixture(scope="module")
+def flanged_wickens(cooperrider):
+    """Wickens case A (conical wheels, linear creep, V_c = 46.271 m/s) with a flange: a lateral stop
+    of 14.6 MN/m beyond 9.1 mm of clearance (the classic Cooperrider flange values). Linear inside
+    the flangeway, so the oscillation that grows above V_c is held by the flange and nothing keeps
+    one alive below V_c: v_n = V_c, a closed-form nonlinear critical speed."""
+    from dataclasses import replace
+
+    from railmbs.vehicle import BumpStop
+
+    veh = cooperrider.wickens_a()
+    ws = veh.bodies[0]
+    flange = BumpStop("flange", "ground", ws.name, ws.position, "y", clearance=9.1e-3, stiffness=14.6e6)
+    return assemble(replace(veh, suspensions=veh.suspensions + (flange,)), 40.0)
+
+
+def test_continuation_sweep_and_ramping_agree_on_the_flanged_wickens_wheelset(flanged_wickens):
+    """All three methods find v_n = V_c = 46.271 m/s (closed form) to within the bias of the run
+    classification: a run counts as hunting while its envelope changes by less than 5 % between
+    quarters 2 s apart, i.e. decay rates below sigma_min = ln(1.05)/2 s pass for a limit cycle, which
+    puts v_n up to sigma_min / (d sigma/dV) below V_c (d sigma/dV of the hunting eigenvalue, from the
+    linearisation). The ramps' lag follows |rate|^p with p near 1/2, as slow passage through a Hopf
+    point predicts."""
+    from railmbs.stability.nonlinear import extrapolate_ramp
+
+    m, v_c = flanged_wickens, 46.271
+    lin = linear_critical_speed(m, 20.0, 80.0, n=13)
+    assert lin.v_linear == pytest.approx(v_c, rel=1e-4)
+    dsig = (linearise(m, speed=v_c + 0.5).max_real - linearise(m, speed=v_c - 0.5).max_real) / 1.0
+    opt = CriticalSpeedOptions(t_run=8.0, speed_step=2.0, resolution=0.1, ramp_rates=(-0.4, -0.2, -0.1))
+    bias = math.log(1 + opt.steady_tolerance) / (opt.t_run / 4) / dsig
+    res = {meth: nonlinear_critical_speed(m, meth, v_start=50.0, options=opt)
+           for meth in ("continuation", "sweep", "ramping")}
+    for meth, r in res.items():
+        print(f"{meth}: {r.message} ({r.run['simulated_s']:.0f} s simulated)")
+        assert r.status == "converged", r.message
+    print(f"V_c {v_c} m/s, classification bias bound {bias:.3f} m/s")
+    v = {meth: r.v_nonlinear for meth, r in res.items()}
+    for meth in ("continuation", "sweep"):
+        assert v_c - bias - opt.resolution <= v[meth] <= v_c
+    assert abs(v["continuation"] - v["sweep"]) <= opt.resolution
+    assert abs(v["ramping"] - v["continuation"]) <= 2 * opt.resolution
+    r = res["ramping"]
+    died = [vd for vd, st in zip(r.speeds, r.states, strict=True) if st.startswith("ramp")]
+    ramps = list(zip(opt.ramp_rates, died, strict=True))
+    _, _, p = extrapolate_ramp(ramps)
+    print(f"ramp lag exponent {p:.2f}")
+    assert p < 0.7
