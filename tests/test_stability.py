@@ -260,3 +260,19 @@ def test_continuation_sweep_and_ramping_agree_on_the_flanged_wickens_wheelset(fl
     _, _, p = extrapolate_ramp(ramps)
     print(f"ramp lag exponent {p:.2f}")
     assert p < 0.7
+
+
+def test_confirmation_runs_shrink_the_classification_bias(flanged_wickens):
+    """With one confirming run the hunting amplitude must also hold from one 8 s run to the next,
+    so only decays slower than ln(1.05)/8 s pass for a limit cycle: v_n moves to within
+    ln(1.05)/t_run/(d sigma/dV) + resolution of V_c."""
+    m, v_c = flanged_wickens, 46.271
+    dsig = linearise(m, speed=v_c + 0.5).max_real - linearise(m, speed=v_c - 0.5).max_real
+    opt = CriticalSpeedOptions(t_run=8.0, speed_step=2.0, resolution=0.1, confirm_runs=1)
+    bias = math.log(1 + opt.steady_tolerance) / opt.t_run / dsig
+    r = nonlinear_critical_speed(m, "continuation", v_start=50.0, options=opt)
+    print(f"{r.message}; bias bound {bias:.3f} m/s")
+    assert r.status == "converged"
+    assert v_c - bias - opt.resolution <= r.v_nonlinear <= v_c
+    with pytest.raises(ValueError, match="confirm_runs"):
+        CriticalSpeedOptions(confirm_runs=5, max_extensions=2)

@@ -46,7 +46,9 @@ class CriticalSpeedOptions:
     resolution: m/s (bisection width); speed_step: m/s (coarse continuation and sweep step);
     t_run: s per run; decay_threshold: m; steady_tolerance: the relative change of amplitude
     between the last two quarters of a run that still counts as a sustained oscillation (see
-    :func:`classify`); rtol, atol: integrator
+    :func:`classify`); confirm_runs: further runs that must keep a hunting amplitude within
+    ``steady_tolerance`` of the run before (0: one run decides; 1 tells decays t_run/4 times slower
+    from a limit cycle); rtol, atol: integrator
     tolerances; ramp_rates: m/s^2 (negative); disturbance: m (lateral displacement of every body
     for sweeps and the first run);
     max_extensions: how often a run that is still growing or decaying is extended; v_min: m/s, the
@@ -61,6 +63,7 @@ class CriticalSpeedOptions:
     t_run: float = 4.0
     decay_threshold: float = 1e-4
     steady_tolerance: float = 0.05
+    confirm_runs: int = 0
     rtol: float = 1e-6
     atol: float = 1e-8
     ramp_rates: tuple[float, ...] = (-2.0, -1.0)
@@ -76,6 +79,9 @@ class CriticalSpeedOptions:
             raise ValueError(f"resolution must be positive (m/s), got {self.resolution}")
         if self.speed_step <= 0:
             raise ValueError(f"speed_step must be positive (m/s), got {self.speed_step}")
+        if self.confirm_runs < 0 or self.confirm_runs > self.max_extensions:
+            raise ValueError(f"confirm_runs must lie in [0, max_extensions = {self.max_extensions}], "
+                             f"got {self.confirm_runs}")
         if not 0 < self.steady_tolerance < 1:
             raise ValueError(f"steady_tolerance must lie in (0, 1) (relative), got {self.steady_tolerance}")
         if self.t_run <= 0:
@@ -203,11 +209,20 @@ class _Runner:
     def run(self, v: float, state: np.ndarray, tag: str = ""):
         """Run at speed v from state, extending while the motion still grows or decays."""
         x = state
+        confirmed, previous = 0, None
         for _ in range(self.opt.max_extensions + 1):
             tr = simulate(self.model, self.opt.t_run, x, speed=v, **self.opt.integrator())
             self.res.run["simulated_s"] = self.res.run.get("simulated_s", 0.0) + float(tr.t[-1])
             st, amp = classify(tr, self.observe, self.opt.decay_threshold, self.opt.steady_tolerance)
             x = tr.final_state
+            if st == "hunting" and previous is not None and self.opt.confirm_runs:
+                # the amplitude must also hold from one run to the next (t_run apart)
+                tol = self.opt.steady_tolerance
+                st = "decaying" if amp < (1 - tol) * previous else "growing" if amp > (1 + tol) * previous else st
+            previous = amp if st in ("hunting", "growing", "decaying") else None
+            if st == "hunting" and confirmed < self.opt.confirm_runs:
+                confirmed += 1
+                continue
             if st not in ("growing", "decaying"):
                 break
         if st == "decaying":
