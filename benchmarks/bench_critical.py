@@ -4,6 +4,7 @@ Wall time and simulated seconds of the nonlinear critical speed by each method a
 resolution:
 
 * ``wheelset``: the Cooperrider wheelset on its primary suspension (kinematic contact, DOPRI5);
+* ``flanged``: Wickens case A with a flange stop (v_n = V_c = 46.271 m/s in closed form; seconds);
 * ``truck`` (default): the Cooperrider truck on straight track as in the reference test
   (tests/test_cooperrider_reference.py): DYTSI's RSGEO table, elastic Hertz contact, the DTU code's
   G = E/(2(1-nu)), implicit solver with a 2.5e-4 s step.
@@ -25,7 +26,18 @@ from railmbs.vehicle.loader import load_script
 
 def main(which: str = "truck") -> None:
     cr = load_script(Path(__file__).parents[1] / "vehicles" / "cooperrider.py")
-    if which == "wheelset":
+    if which == "flanged":
+        from dataclasses import replace
+
+        from railmbs.vehicle import BumpStop
+
+        veh = cr.wickens_a()
+        ws = veh.bodies[0]
+        stop = BumpStop("flange", "ground", ws.name, ws.position, "y", clearance=9.1e-3, stiffness=14.6e6)
+        veh = replace(veh, suspensions=veh.suspensions + (stop,))
+        opt = CriticalSpeedOptions(t_run=8.0, speed_step=2.0, resolution=0.1, ramp_rates=(-0.4, -0.2, -0.1))
+        starts = {"continuation": 50.0, "sweep": 50.0, "ramping": 50.0}
+    elif which == "wheelset":
         veh = cr.wheelset()
         opt = CriticalSpeedOptions(resolution=0.1, speed_step=10.0, t_run=3.0, max_extensions=3, v_min=20.0)
         starts = {"continuation": None, "sweep": None, "ramping": None}
