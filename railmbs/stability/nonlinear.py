@@ -47,8 +47,8 @@ class CriticalSpeedOptions:
     t_run: s per run; decay_threshold: m; steady_tolerance: the relative change of amplitude
     between the last two quarters of a run that still counts as a sustained oscillation (see
     :func:`classify`); confirm_runs: further runs that must keep a hunting amplitude within
-    ``steady_tolerance`` of the run before (0: one run decides; 1 tells decays t_run/4 times slower
-    from a limit cycle); rtol, atol: integrator
+    ``steady_tolerance`` of the run before (0: one run decides; 1 also compares whole runs, t_run
+    apart, and so tells 4 times slower decays from a limit cycle); rtol, atol: integrator
     tolerances; ramp_rates: m/s^2 (negative); disturbance: m (lateral displacement of every body
     for sweeps and the first run);
     max_extensions: how often a run that is still growing or decaying is extended; v_min: m/s, the
