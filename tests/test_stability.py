@@ -249,6 +249,9 @@ def test_continuation_sweep_and_ramping_agree_on_the_flanged_wickens_wheelset(fl
         print(f"{meth}: {r.message} ({r.run['simulated_s']:.0f} s simulated)")
         assert r.status == "converged", r.message
     print(f"V_c {v_c} m/s, classification bias bound {bias:.3f} m/s")
+    # just below V_c the decay is too slow to finish within the runs: such runs are labelled and counted
+    undecided = [st for st in res["continuation"].states if st.startswith("still decaying")]
+    assert undecided and f"{len(undecided)} run(s) still decaying" in res["continuation"].message
     v = {meth: r.v_nonlinear for meth, r in res.items()}
     for meth in ("continuation", "sweep"):
         assert v_c - bias - opt.resolution <= v[meth] <= v_c

@@ -17,7 +17,8 @@ Each run is classified from the observed coordinate (default: lateral displaceme
 wheelset) over the second half of the run: ``decayed`` (amplitude below ``decay_threshold``),
 ``hunting`` (amplitude kept within ``steady_tolerance``, 5 %, between the two quarters),
 ``growing``/``decaying`` (run extended, up to ``max_extensions`` times; still decaying then
-counts as decayed), or the run's own ``derailed``/``failed`` status.
+counts as not hunting: ``decayed``, or ``still decaying`` while its amplitude is above ten times the
+threshold, which the result's message counts), or the run's own ``derailed``/``failed`` status.
 """
 
 from __future__ import annotations
@@ -226,7 +227,9 @@ class _Runner:
             if st not in ("growing", "decaying"):
                 break
         if st == "decaying":
-            st = "decayed"  # still dying out after all extensions: no sustained oscillation
+            # still dying out after all extensions: no sustained oscillation found; with an amplitude
+            # well above the threshold the run is undecided, and the label says so
+            st = "still decaying" if amp > 10 * self.opt.decay_threshold else "decayed"
         if st == "growing":
             st = "hunting"
         self.res.speeds.append(float(v))
@@ -279,6 +282,10 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
             _sweep(runner, v_start)
     except Exception as exc:  # noqa: BLE001 - keep what was computed, report the failure
         res.status, res.message = "failed", f"{type(exc).__name__}: {exc}"
+    undecided = sum(st.startswith("still decaying") for st in res.states)
+    if undecided:
+        res.message += (f"; {undecided} run(s) still decaying after all extensions, counted as not hunting "
+                        f"(lengthen t_run or raise max_extensions to decide them)")
     res.run["wall_s"] = time.perf_counter() - wall
     return res
 
