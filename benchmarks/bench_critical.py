@@ -27,14 +27,7 @@ from railmbs.vehicle.loader import load_script
 def main(which: str = "truck") -> None:
     cr = load_script(Path(__file__).parents[1] / "vehicles" / "cooperrider.py")
     if which == "flanged":
-        from dataclasses import replace
-
-        from railmbs.vehicle import BumpStop
-
-        veh = cr.wickens_a()
-        ws = veh.bodies[0]
-        stop = BumpStop("flange", "ground", ws.name, ws.position, "y", clearance=9.1e-3, stiffness=14.6e6)
-        veh = replace(veh, suspensions=veh.suspensions + (stop,))
+        veh = cr.wickens_a_flanged()
         opt = CriticalSpeedOptions(t_run=8.0, speed_step=2.0, resolution=0.1, ramp_rates=(-0.4, -0.2, -0.1))
         starts = {"continuation": 50.0, "sweep": 50.0, "ramping": 50.0}
     elif which == "wheelset":

@@ -214,18 +214,9 @@ def test_acceptance_speed_is_the_minimum_over_friction(cooperrider):
 
 @pytest.fixture(scope="module")
 def flanged_wickens(cooperrider):
-    """Wickens case A (conical wheels, linear creep, V_c = 46.271 m/s) with a flange: a lateral stop
-    of 14.6 MN/m beyond 9.1 mm of clearance (the classic Cooperrider flange values). Linear inside
-    the flangeway, so the oscillation that grows above V_c is held by the flange and nothing keeps
-    one alive below V_c: v_n = V_c, a closed-form nonlinear critical speed."""
-    from dataclasses import replace
-
-    from railmbs.vehicle import BumpStop
-
-    veh = cooperrider.wickens_a()
-    ws = veh.bodies[0]
-    flange = BumpStop("flange", "ground", ws.name, ws.position, "y", clearance=9.1e-3, stiffness=14.6e6)
-    return assemble(replace(veh, suspensions=veh.suspensions + (flange,)), 40.0)
+    """Wickens case A (conical wheels, linear creep, V_c = 46.271 m/s) with a flange stop of 14.6 MN/m
+    beyond 9.1 mm: v_n = V_c, a closed-form nonlinear critical speed."""
+    return assemble(cooperrider.wickens_a_flanged(), 40.0)
 
 
 def test_continuation_sweep_and_ramping_agree_on_the_flanged_wickens_wheelset(flanged_wickens):

@@ -13,7 +13,7 @@ Named vehicles (``railmbs critical vehicles/cooperrider.py:truck``):
 * ``wheelset``: one Cooperrider wheelset held by the primary stiffness to a frame moving with the
   vehicle (fast, for trying the tools).
 * ``wickens_a``, ``wickens_b``: the elastically restrained conical wheelsets of the closed-form cases
-  (../shared/references/closed_forms.md).
+  (../shared/references/closed_forms.md); ``wickens_a_flanged``: case A with a flange stop.
 
 Creep constants are parameters. Their defaults are physical: G = E / (2 (1 + nu)) with E = 2.1e11 Pa
 and nu = 0.27 (sheet §3.5), i.e. 8.27e10 Pa, and mu = 0.15 as in the sheet. The source code used
@@ -22,12 +22,14 @@ G = E / (2 (1 - nu)) = 1.438e11 Pa; pass ``G=DYTSI_G`` to reproduce that choice.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import lru_cache
 from importlib.resources import files
 
 from railmbs.contact import build_contact_table, read_rsgeo, rsgeo_contact_table, wheel_rail_geometry
 from railmbs.vehicle import (
     BogieFrame,
+    BumpStop,
     CarBody,
     ConicalContact,
     CreepLawSpec,
@@ -194,4 +196,15 @@ def wickens_b() -> VehicleSpec:
                                kpsi=5.906e6, name="Wickens case B")
 
 
-VEHICLES = {"truck": truck, "car": car, "wheelset": wheelset, "wickens_a": wickens_a, "wickens_b": wickens_b}
+def wickens_a_flanged(clearance: float = 9.1e-3, stiffness: float = 14.6e6) -> VehicleSpec:
+    """Case A with a flange: a lateral stop of ``stiffness`` (N/m) beyond ``clearance`` (m); the
+    defaults are the classic Cooperrider flange values. Linear inside the flangeway, so nothing keeps
+    an oscillation alive below V_c: its nonlinear critical speed is V_c = 46.271 m/s too."""
+    veh = wickens_a()
+    ws = veh.bodies[0]
+    flange = BumpStop("flange", "ground", ws.name, ws.position, "y", clearance=clearance, stiffness=stiffness)
+    return replace(veh, name="Wickens case A with flange", suspensions=veh.suspensions + (flange,))
+
+
+VEHICLES = {"truck": truck, "car": car, "wheelset": wheelset, "wickens_a": wickens_a, "wickens_b": wickens_b,
+            "wickens_a_flanged": wickens_a_flanged}
