@@ -360,7 +360,7 @@ def _ramp(r: _Runner, x0: np.ndarray, v_start: float, rate: float):
     continues from the last state and speed) until the running amplitude of the observed coordinate
     stays below the decay threshold for 0.5 s, the speed reaches v_min, or the run derails or fails.
     Returns (status, speed where the oscillation died or nan, message)."""
-    win = int(round(0.5 / 0.005))
+    win = int(round(0.5 / r.opt.integrator()["output_step"]))
     ys, vs = [], []
     x, v = x0, v_start
     while v > r.opt.v_min:
@@ -375,7 +375,7 @@ def _ramp(r: _Runner, x0: np.ndarray, v_start: float, rate: float):
         y, sp = np.concatenate(ys), np.concatenate(vs)
         if y.size > 2 * win:
             # running amplitude over windows of 0.5 s; the oscillation has died where it stays below threshold
-            amp = np.array([0.5 * np.ptp(y[k - win:k + 1]) for k in range(win, y.size)])
+            amp = 0.5 * np.ptp(np.lib.stride_tricks.sliding_window_view(y, win + 1), axis=1)
             below = np.flatnonzero(amp < r.opt.decay_threshold)
             if below.size and below[-1] == amp.size - 1:
                 # first window of the final quiet stretch; its start is where the motion had died
