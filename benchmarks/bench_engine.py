@@ -44,20 +44,31 @@ def linear_bogie():
 
 
 def count_calls(model):
+    """Count the wheel-rail force evaluations of the integrator (``forces``, compiled or Python)."""
     calls = [0]
     for el in model.elements.values():
-        orig = el.evaluate
+        orig = el.forces
 
         def counted(*a, _orig=orig, **k):
             calls[0] += 1
             return _orig(*a, **k)
 
-        el.evaluate = counted
+        el.forces = counted
     return calls
+
+
+def per_call(fn, n: int = 5000) -> float:
+    """Wall time of one call of ``fn`` (s), after a warm-up call (compilation, caches)."""
+    fn()
+    t0 = time.perf_counter()
+    for _ in range(n):
+        fn()
+    return (time.perf_counter() - t0) / n
 
 
 def main() -> None:
     d, m = linear_bogie()
+    simulate(m, 0.01, m.disturbed_state(**{"frame wheelset 1__y": 1e-3}), speed=V)  # load the compiled kernel
     A = ref.first_order(*ref.bogie_matrices(d, V))
     growth = np.linalg.eigvals(A).real.max()
     x0 = m.disturbed_state(**{"frame wheelset 1__y": 1e-3})
@@ -89,18 +100,20 @@ def main() -> None:
         t0 = time.perf_counter()
         trt = simulate(mt, 1.0, x0, speed=V, rtol=1e-6, atol=1e-8, output_step=0.01)
         wall = time.perf_counter() - t0
-        n_calls = calls[0] - 2 * trt.t.size
-        # cost of one user-function call, measured on its own
+        n_calls = calls[0]
+        # cost of one wheel-rail call, measured on its own: Exudyn's user function (compiled kernel
+        # inside), and the Python reference implementation of the same forces
         el = next(iter(mt.elements.values()))
         i = mt.index(f"{el.wheelset.name}.x")
         q = mt.state_vector()
-        t1 = time.perf_counter()
-        for _ in range(2000):
-            el.user_function(None, 0.0, 0, q[i:i + 3], q[i + 3:i + 6], [0, 0.01, 0], [0.01, 0, 0.01])
-        per_call = (time.perf_counter() - t1) / 2000
+        args = (None, 0.0, 0, list(q[i:i + 3]), list(q[i + 3:i + 6]), [0, 0.01, 0], [0.01, 0, 0.01])
+        t_uf = per_call(lambda a=args, e=el: e.user_function(*a))
+        t_py = per_call(lambda a=args, e=el: e.evaluate(*a[1:1], 0.0, *a[3:], record=False), 2000)
         print(f"Cooperrider truck ({normal} normal contact, SHE) at {V} m/s, 1 s, rtol 1e-6: "
-              f"{1.0 / wall:.2f} sim-s/wall-s; {n_calls} wheel-rail calls x {per_call * 1e6:.0f} us = "
-              f"{n_calls * per_call:.2f} s of {wall:.2f} s wall ({n_calls * per_call / wall:.0%} in user functions)")
+              f"{1.0 / wall:.2f} sim-s/wall-s; {n_calls} wheel-rail calls x {t_uf * 1e6:.1f} us = "
+              f"{n_calls * t_uf:.2f} s of {wall:.2f} s wall ({n_calls * t_uf / wall:.0%} in user functions, "
+              f"the rest in Exudyn); the Python reference force costs {t_py * 1e6:.1f} us per call "
+              f"({n_calls * t_py:.2f} s)")
         y_ref = trt["truck leading wheelset.y"]
         for h in (2.5e-4, 5e-4):
             c0 = calls[0]
@@ -110,7 +123,7 @@ def main() -> None:
             y = tri["truck leading wheelset.y"]
             env = 0.5 * np.ptp(y[tri.t >= 0.5]) / (0.5 * np.ptp(y_ref[trt.t >= 0.5])) - 1
             print(f"  implicit h = {h * 1e3:g} ms: {1.0 / w_i:.2f} sim-s/wall-s ({wall / w_i:.1f}x DOPRI5), "
-                  f"{calls[0] - c0 - 2 * tri.t.size} wheel-rail calls, envelope over 0.5-1 s {env:+.2%} of DOPRI5")
+                  f"{calls[0] - c0} wheel-rail calls, envelope over 0.5-1 s {env:+.2%} of DOPRI5")
 
 
 if __name__ == "__main__":

@@ -295,6 +295,9 @@ def simulate(model: Model, t_end: float, state: np.ndarray | None = None, speed:
     status, message = "completed", f"integrated {t_end:g} s"
     try:
         if solver == "dopri5":
+            # the accelerations at the end of each step are not used (sensors record q and q_t): one
+            # right-hand side less per step, same trajectory
+            ti.explicit.computeEndOfStepAccelerations = False
             ok = exu.SolveDynamic(model.mbs, ss, solverType=exu.DynamicSolverType.DOPRI5, updateInitialValues=False)
         else:
             ti.automaticStepSize = False

@@ -30,10 +30,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
-from ..contact.creep import scalar_creep_law
+from ..contact.creep import ALIASES, scalar_creep_law
 from ..contact.ellipse import ellipse_columns
 from ..contact.hertz import effective_modulus
 from ..vehicle.specs import ConicalContact, CreepLawSpec, LinearCreep, TableContact, Wheelset
+from . import wheelrail_kernel as wk
 from .trackframe import DPHI_REF, KAPPA, KAPPA_REF, PHI, PHI_REF, PSI, Y, Z
 
 SIDES = ("left", "right")
@@ -189,6 +190,7 @@ class WheelRailElement:
     gravity: float = 9.81
     track_dofs: int = 0  # flexible track: 1 (lateral) or 2 (lateral, vertical) track coordinates
     track_index: int = -1  # ODE2 index of the first track coordinate
+    use_kernel: bool = True  # compiled force kernel where it covers the model (False: Python reference)
 
     def __post_init__(self) -> None:
         ws = self.wheelset
@@ -205,6 +207,7 @@ class WheelRailElement:
             self._law = scalar_creep_law(self.creep.law)
         if isinstance(self.contact, TableContact):
             self._estar = effective_modulus(self.contact.E, self.contact.nu)
+        self._build_kernel()
 
     # --- table preparation ------------------------------------------------------------------------
     def _prepare_table(self) -> None:
@@ -316,21 +319,7 @@ class WheelRailElement:
         Returns a :class:`ContactState` (per wheel: summed normal, lateral and vertical forces; angle,
         creepages and creep forces of its most loaded point), or with ``record=False`` just
         (force, moment) lists."""
-        V = self.speed(t)
-        # track under the wheelset: its position, heading, cant and their rates in the vehicle frame
-        kap = 0.0
-        frame_rate = (0.0, 0.0)
-        if self.track is not None:
-            g, d = self.track(self.speed.distance(t))
-            kap = g[KAPPA]
-            frame_rate = (V * g[DPHI_REF], V * g[KAPPA_REF])  # roll and yaw rate of the vehicle frame (rad/s)
-            cps, sps = math.cos(g[PSI]), math.sin(g[PSI])
-            dy = disp[1] - g[Y]
-            disp = (cps * disp[0] + sps * dy, cps * dy - sps * disp[0], disp[2] - g[Z])
-            rot = (rot[0] - g[PHI], rot[1], rot[2] - g[PSI])
-            vy = vel[1] - V * d[Y]
-            vel = (cps * vel[0] + sps * vy, cps * vy - sps * vel[0], vel[2] - V * d[Z])
-            angvel = (angvel[0] - V * d[PHI], angvel[1], angvel[2] - V * d[PSI])
+        V, kap, frame_rate, g, disp, rot, vel, angvel = self._track_axes(t, disp, rot, vel, angvel)
         y, z = disp[1], disp[2]
         phi, psi = rot[0], rot[2]
         Omega = V / self.r_centre
@@ -366,9 +355,7 @@ class WheelRailElement:
                 N = self.wheel_load / cd
             pts.append([wheel, rho, delta, N, row, o, n, ex, et, xi])
         if self.normal == "kinematic" and row is not None and len(pts) == 2:
-            self._load_factor = 1.0
-            if self.track is not None:  # weight and centrifugal force normal to the canted track plane
-                self._load_factor = (math.cos(g[PHI_REF]) - V * V * g[KAPPA_REF] * math.sin(g[PHI_REF]) / self.gravity)
+            self._load_factor = self._vertical_load_factor(V, g)
             self._load_transfer(pts)
         for wheel, rho, delta, N, row, o, n, ex, et, xi in pts:
             fx, fy, mz = self._creep(N, xi, row, o)
@@ -387,17 +374,101 @@ class WheelRailElement:
                 vert[wheel] += f2
                 if best[wheel] is None or N > best[wheel][0]:
                     best[wheel] = (N, delta, xi, (fx, fy, mz), y + rho[1])
-        if self.track is not None:  # back from the local track axes to the vehicle frame
-            F, M = _to_frame(F, g[PSI], g[PHI]), _to_frame(M, g[PSI], g[PHI])
-        # gyroscopic couple of the nominal spin (absolute yaw and roll rates)
-        M[0] += self._Iy * Omega * (angvel[2] + frame_rate[1])
-        M[2] -= self._Iy * Omega * (angvel[0] + frame_rate[0])
+        F, M = self._vehicle_axes(F, M, g, Omega, angvel, frame_rate)
         if not record:
             return F, M
         empty = (0.0, float("nan"), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), float("nan"))
         b = [bb if bb is not None else empty for bb in best]
         return ContactState(t, V, y, tuple(normals), (b[0][2], b[1][2]), (b[0][3], b[1][3]), tuple(lat), tuple(vert),
                             (b[0][1], b[1][1]), (b[0][4], b[1][4]), tuple(F), tuple(M), self.out_of_table)
+
+    def _track_axes(self, t: float, disp, rot, vel, angvel):
+        """Speed V (m/s), track curvature (1/m), the vehicle frame's roll and yaw rates (rad/s), the
+        track geometry under the wheelset (None on straight track) and the wheelset state in the local
+        track axes."""
+        V = self.speed(t)
+        if self.track is None:
+            return V, 0.0, (0.0, 0.0), None, disp, rot, vel, angvel
+        # track under the wheelset: its position, heading, cant and their rates in the vehicle frame
+        g, d = self.track(self.speed.distance(t))
+        frame_rate = (V * g[DPHI_REF], V * g[KAPPA_REF])
+        cps, sps = math.cos(g[PSI]), math.sin(g[PSI])
+        dy = disp[1] - g[Y]
+        disp = (cps * disp[0] + sps * dy, cps * dy - sps * disp[0], disp[2] - g[Z])
+        rot = (rot[0] - g[PHI], rot[1], rot[2] - g[PSI])
+        vy = vel[1] - V * d[Y]
+        vel = (cps * vel[0] + sps * vy, cps * vy - sps * vel[0], vel[2] - V * d[Z])
+        angvel = (angvel[0] - V * d[PHI], angvel[1], angvel[2] - V * d[PSI])
+        return V, g[KAPPA], frame_rate, g, disp, rot, vel, angvel
+
+    def _vertical_load_factor(self, V: float, g) -> float:
+        """Weight and centrifugal force normal to the canted track plane, per unit weight (-)."""
+        if g is None:
+            return 1.0
+        return math.cos(g[PHI_REF]) - V * V * g[KAPPA_REF] * math.sin(g[PHI_REF]) / self.gravity
+
+    def _vehicle_axes(self, F, M, g, Omega: float, angvel, frame_rate):
+        """Contact force and moment from the local track axes back to the vehicle frame, plus the
+        gyroscopic couple of the nominal spin (absolute yaw and roll rates)."""
+        if g is not None:
+            F, M = _to_frame(F, g[PSI], g[PHI]), _to_frame(M, g[PSI], g[PHI])
+        M[0] += self._Iy * Omega * (angvel[2] + frame_rate[1])
+        M[2] -= self._Iy * Omega * (angvel[0] + frame_rate[0])
+        return F, M
+
+    def forces(self, t: float, disp, rot, vel, angvel):
+        """Total contact force (N) and moment (N m) on the wheelset, vehicle frame: the compiled kernel
+        where it covers the model (:mod:`.wheelrail_kernel`), else :meth:`evaluate`."""
+        if self._kernel_params is None:
+            return self.evaluate(t, disp, rot, vel, angvel, record=False)
+        V, kap, frame_rate, g, disp, rot, vel, angvel = self._track_axes(t, disp, rot, vel, angvel)
+        Omega = V / self.r_centre
+        r = wk.contact_forces(self._kernel_params, self._kernel_coef, V, Omega, kap, self._vertical_load_factor(V, g),
+                           disp[1], disp[2], rot[0], rot[2], vel[0], vel[1], vel[2], angvel[0], angvel[1], angvel[2])
+        if r[6]:
+            self.out_of_table = True
+        return self._vehicle_axes([r[0], r[1], r[2]], [r[3], r[4], r[5]], g, Omega, angvel, frame_rate)
+
+    def _build_kernel(self) -> None:
+        """Parameter vector and table coefficients of the compiled kernel, or None where it does not
+        apply (no numba, FASTSIM, conical wheels with a nonlinear law, ``use_kernel=False``)."""
+        self._kernel_params = None
+        self._kernel_coef = np.zeros((0, 4, 0))
+        table = isinstance(self.contact, TableContact)
+        linear = isinstance(self.creep, LinearCreep)
+        law = None if linear else ALIASES.get(self.creep.law.lower().replace("-", "_"), self.creep.law.lower())
+        if not (wk.HAVE_NUMBA and self.use_kernel) or (not linear and law not in wk.LAW_CODES):
+            return
+        if not table and not (isinstance(self.contact, ConicalContact) and linear):
+            return
+        p = np.zeros(wk.N_PARAMS)
+        p[wk.P_TABLE] = float(table)
+        p[wk.P_KINEMATIC] = float(self.normal == "kinematic")
+        p[wk.P_R0] = self.wheelset.r0
+        p[wk.P_WHEEL_LOAD] = self.wheel_load
+        p[wk.P_SPEED] = np.nan
+        p[wk.P_KA] = p[wk.P_KS] = p[wk.P_A_FRIC] = 1.0
+        if linear:
+            p[wk.P_LAW] = wk.LAW_SPEC_LINEAR
+            c = self.creep
+            p[wk.P_F11], p[wk.P_F22], p[wk.P_F23], p[wk.P_F33] = c.f11, c.f22, c.f23, c.f33
+        else:
+            p[wk.P_LAW] = wk.LAW_CODES[law]
+            p[wk.P_MU], p[wk.P_G], p[wk.P_NU] = self.creep.mu, self.creep.G, self.creep.nu
+            opts = dict(self.creep.options)
+            for key, idx in (("kA", wk.P_KA), ("kS", wk.P_KS), ("A_fric", wk.P_A_FRIC), ("B_fric", wk.P_B_FRIC)):
+                p[idx] = float(opts.pop(key, p[idx]))
+            speed = opts.pop("speed", None)
+            p[wk.P_SPEED] = np.nan if speed is None else float(speed)
+        if table:
+            p[wk.P_ESTAR] = self._estar
+            p[wk.P_DAMPING] = self.contact.damping
+            p[wk.P_Y0], p[wk.P_INV_DY], p[wk.P_NROWS] = self._y0, self._inv_dy, self._n
+            p[wk.P_SLOTS_LEFT], p[wk.P_SLOTS_RIGHT] = self._slots["left"], self._slots["right"]
+            self._kernel_coef = self._coef
+        else:
+            p[wk.P_CONICITY], p[wk.P_L0] = self.contact.conicity, self.contact.l0
+        self._kernel_params = p
 
     def _creep(self, N: float, xi, row, o):
         """Creep forces (Fx, Fy, Mz) at one point for normal force N (N) and creepages xi."""
@@ -471,7 +542,7 @@ class WheelRailElement:
         rot = (q[3], q[4], q[5])
         G = _rxyz_g(rot)
         w = [G[i][0] * q_t[3] + G[i][1] * q_t[4] + G[i][2] * q_t[5] for i in range(3)]
-        F, M = self.evaluate(t, disp, rot, vel, w, record=False)
+        F, M = self.forces(t, disp, rot, vel, w)
         k = self.free_mask
         out = [F[0] * k[0], F[1] * k[1], F[2] * k[2]]
         out += [(G[0][j] * M[0] + G[1][j] * M[1] + G[2][j] * M[2]) * k[3 + j] for j in range(3)]
@@ -482,7 +553,7 @@ class WheelRailElement:
 
     def user_function(self, mbs, t, itemNumber, disp, rot, vel, angvel, *args):
         """Exudyn ``springForceTorqueUserFunction``: returns minus the force and torque on the wheelset."""
-        F, M = self.evaluate(t, disp, rot, vel, angvel, record=False)
+        F, M = self.forces(t, disp, rot, vel, angvel)
         k = self.free_mask
         # components on held coordinates go to the constraints; they are not applied, because
         # Exudyn's explicit integrators lose accuracy (first order) when forces act on eliminated

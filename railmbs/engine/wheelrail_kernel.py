@@ -1,0 +1,260 @@
+"""Compiled wheel-rail force kernel: the total contact force and moment of one wheelset (numba).
+
+:meth:`railmbs.engine.wheelrail.WheelRailElement.evaluate` is the readable reference: it also
+returns per-wheel details (normal forces, creepages, contact angles) for trajectories. Exudyn calls the
+element tens of thousands of times per simulated second and needs only the totals, which this
+kernel computes with the same equations, compiled. ``tests/test_wheelrail_kernel.py`` checks that
+both give the same forces (to rounding) for every contact geometry, normal-force model and creep
+law the kernel covers; FASTSIM, which is not compiled, stays on the Python path.
+
+Everything is in SI units and in the local track axes: the caller transforms curved-track states
+in and the results out, and adds the nominal spin's gyroscopic couple.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:
+    from numba import njit
+
+    HAVE_NUMBA = True
+except ImportError:  # pragma: no cover - numba is a dependency; without it the Python path is used
+    HAVE_NUMBA = False
+
+    def njit(*args, **kwargs):
+        def wrap(f):
+            return f
+
+        return wrap
+
+
+# creep law codes
+LAW_SPEC_LINEAR = 0  # fixed coefficients f11, f22, f23, f33 (LinearCreep)
+LAW_CODES = {"kalker": 1, "she": 2, "vermeulen_johnson": 3, "polach": 4}
+
+# parameter vector
+(P_TABLE, P_KINEMATIC, P_LAW, P_R0, P_WHEEL_LOAD, P_ESTAR, P_DAMPING, P_MU, P_G, P_NU, P_F11, P_F22, P_F23,
+ P_F33, P_CONICITY, P_L0, P_Y0, P_INV_DY, P_NROWS, P_SLOTS_LEFT, P_SLOTS_RIGHT, P_KA, P_KS, P_A_FRIC, P_B_FRIC,
+ P_SPEED) = range(26)
+N_PARAMS = 26
+
+# columns of one contact slot (the order of wheelrail.POINT_COLUMNS)
+_DELTA, _Y, _Z, _GAP, _M, _N, _PEN, _AB, _C11, _C22, _C23 = range(11)
+SLOT_WIDTH = 12
+MAX_POINTS = 4
+
+
+@njit(cache=True)
+def _creep(p, N, xix, xiy, sp, row, o):
+    """(Fx, Fy, Mz) on the wheel at one contact point (see :mod:`railmbs.contact.creep`)."""
+    law = int(p[P_LAW])
+    if law == LAW_SPEC_LINEAR:
+        return (-p[P_F11] * xix, -p[P_F22] * xiy - p[P_F23] * sp, p[P_F23] * xiy - p[P_F33] * sp)
+    if N <= 0.0:
+        return 0.0, 0.0, 0.0
+    cc = (3.0 * N / (4.0 * p[P_ESTAR] * row[o + _AB])) ** (1.0 / 3.0)
+    a = row[o + _M] * cc
+    b = row[o + _N] * cc
+    c11, c22, c23 = row[o + _C11], row[o + _C22], row[o + _C23]
+    G, mu = p[P_G], p[P_MU]
+    if law == 4:  # Polach
+        syc = xiy + sp * a if abs(xiy + sp * a) > abs(xiy) else xiy
+        sc = math.hypot(xix, syc)
+        s = math.hypot(xix, xiy)
+        if not math.isnan(p[P_SPEED]) and p[P_A_FRIC] != 1.0:
+            A = p[P_A_FRIC]
+            mu = mu * ((1.0 - A) * math.exp(-p[P_B_FRIC] * sc * p[P_SPEED]) + A)
+        muN = mu * N
+        if sc <= 0.0 or muN <= 0.0:
+            return 0.0, 0.0, 0.0
+        cj = math.hypot(c11 * xix / s, c22 * xiy / s) if s > 0.0 else c22
+        eps = math.pi * G * a * b * cj * sc / (4.0 * muN)
+        kA, kS = p[P_KA], p[P_KS]
+        fres = 2.0 * muN / math.pi * (kA * eps / (1.0 + (kA * eps) ** 2) + math.atan(kS * eps))
+        km = 1.0 + 6.3 * (1.0 - math.exp(-a / b))
+        em = 8.0 * b * math.sqrt(a * b) * G * c23 * abs(syc) / (3.0 * km * muN)
+        de = (em * em - 1.0) / (em * em + 1.0)
+        shape = em * (-(de**3) / 3.0 + de * de / 2.0 - 1.0 / 6.0) + (1.0 - de * de) ** 1.5 / 3.0
+        fys = 9.0 / 16.0 * a * muN * km * shape
+        return -fres * xix / sc, -(fres * xiy + fys * sp) / sc, 0.0
+    ab = a * b
+    if law == 3:  # Vermeulen-Johnson: no spin
+        fx = -G * ab * c11 * xix
+        fy = -G * ab * c22 * xiy
+        mz = 0.0
+    else:
+        sab = math.sqrt(ab)
+        c33 = 32.0 / (15.0 * math.pi) * c23 * (a / b) ** -1.5
+        fx = -G * ab * c11 * xix
+        fy = -G * ab * (c22 * xiy + sab * c23 * sp)
+        mz = G * ab * sab * c23 * xiy - G * ab * ab * c33 * sp
+        if law == 1:  # Kalker linear
+            return fx, fy, mz
+    # Johnson-Vermeulen cubic saturation of the resultant (SHE and VJ)
+    muN = mu * N
+    flin = math.hypot(fx, fy)
+    if muN <= 0.0:
+        f = 0.0
+    elif flin <= 0.0:
+        f = 1.0
+    else:
+        u = flin / muN
+        f = 1.0 - u / 3.0 + u * u / 27.0 if u < 3.0 else 1.0 / u
+    return fx * f, fy * f, mz * f
+
+
+@njit(cache=True)
+def contact_forces(p, coef, V, Omega, kap, load_factor, y, z, phi, psi, vx, vy, vz, wx, wy, wz):
+    """Total contact force and moment on the wheelset in the local track axes.
+
+    p: parameter vector (``P_*``); coef: Hermite coefficients of the table, shape (rows - 1, 4,
+    columns) (an empty array for conical wheels); V speed (m/s); Omega nominal spin (rad/s); kap track
+    curvature (1/m); load_factor vertical load factor of the quasi-static model (-); y, z (m), phi, psi
+    (rad) the wheelset's lateral and vertical displacement, roll and yaw; vx, vy, vz (m/s) its velocity;
+    wx, wy, wz (rad/s) its angular velocity without the nominal spin.
+
+    Returns (Fx, Fy, Fz, Mx, My, Mz, out_of_table) with forces in N, moments in N m about the centre.
+    """
+    r0 = p[P_R0]
+    out_of_table = 0.0
+    # contact points: wheel index, rho (y, z), angle, normal force (NaN: from the static load), column offset
+    pw = np.zeros(MAX_POINTS, np.int64)
+    prho = np.zeros((MAX_POINTS, 2))
+    pdelta = np.zeros(MAX_POINTS)
+    pN = np.zeros(MAX_POINTS)
+    po = np.zeros(MAX_POINTS, np.int64)
+    npts = 0
+    ncols = coef.shape[2]
+    row = np.zeros(max(ncols, 1))
+    table = p[P_TABLE] > 0.5
+    kinematic = p[P_KINEMATIC] > 0.5
+    if not table:
+        lam, l0 = p[P_CONICITY], p[P_L0]
+        pw[0], prho[0, 0], prho[0, 1], pN[0] = 0, l0, -(r0 + lam * y), np.nan
+        pw[1], prho[1, 0], prho[1, 1], pN[1] = 1, -l0, -(r0 - lam * y), np.nan
+        npts = 2
+    else:
+        n = int(p[P_NROWS])
+        s = (y - p[P_Y0]) * p[P_INV_DY]
+        if s < 0.0 or s >= n - 1:
+            out_of_table = 1.0
+            i = 0 if s < 0.0 else n - 2
+            w = 0.0 if s < 0.0 else 1.0
+        else:
+            i = int(s)
+            w = s - i
+        for j in range(ncols):
+            row[j] = ((coef[i, 3, j] * w + coef[i, 2, j]) * w + coef[i, 1, j]) * w + coef[i, 0, j]
+        inv = p[P_INV_DY]
+        dz_dy = (coef[i, 1, 0] + (2.0 * coef[i, 2, 0] + 3.0 * coef[i, 3, 0] * w) * w) * inv
+        dphi_dy = (coef[i, 1, 1] + (2.0 * coef[i, 2, 1] + 3.0 * coef[i, 3, 1] * w) * w) * inv
+        z_r, phi_r = row[0], row[1]
+        nslots = (int(p[P_SLOTS_LEFT]), int(p[P_SLOTS_RIGHT]))
+        first = (2, 2 + SLOT_WIDTH * nslots[0])
+        dz, dphi = z - z_r, phi - phi_r
+        dphid = wx - dphi_dy * vy
+        for wh in range(2):
+            sgn = 1.0 if wh == 0 else -1.0
+            if kinematic:  # the point in rigid contact (smallest gap) carries the static load
+                o = first[wh]
+                for k in range(1, nslots[wh]):
+                    ok = first[wh] + SLOT_WIDTH * k
+                    if row[ok + _GAP] < row[o + _GAP]:
+                        o = ok
+                pw[npts], po[npts], pdelta[npts], pN[npts] = wh, o, row[o], np.nan
+                prho[npts, 0], prho[npts, 1] = row[o + _Y] - y, row[o + _Z] - (r0 + z_r)
+                npts += 1
+                continue
+            for k in range(nslots[wh]):
+                o = first[wh] + SLOT_WIDTH * k
+                delta = row[o]
+                ry = row[o + _Y] - y
+                rz = row[o + _Z] - (r0 + z_r)
+                sd, cd = math.sin(delta), math.cos(delta)
+                pen = sgn * (-rz * dphi) * sd - (dz + ry * dphi) * cd - row[o + _GAP] * cd
+                if pen <= 0.0:
+                    continue
+                N = p[P_ESTAR] * (pen / (row[o + _PEN] * row[o + _AB] ** (1.0 / 3.0))) ** 1.5
+                pen_rate = -sgn * rz * dphid * sd - (vz - dz_dy * vy + ry * dphid) * cd
+                N = N + p[P_DAMPING] * pen_rate
+                if N > 0.0:
+                    pw[npts], po[npts], pdelta[npts], pN[npts] = wh, o, delta, N
+                    prho[npts, 0], prho[npts, 1] = ry, rz
+                    npts += 1
+    # total angular velocity, creepages and contact axes per point
+    ea0, ea1, ea2 = -math.sin(psi) * math.cos(phi), math.cos(psi) * math.cos(phi), math.sin(phi)
+    w0, w1, w2 = wx + Omega * ea0, wy + Omega * ea1, wz + Omega * ea2
+    vc0 = V + vx
+    e10, e11 = math.cos(psi), math.sin(psi)
+    pn = np.zeros((MAX_POINTS, 3))
+    pex = np.zeros((MAX_POINTS, 3))
+    pet = np.zeros((MAX_POINTS, 3))
+    pxi = np.zeros((MAX_POINTS, 3))
+    for k in range(npts):
+        sgn = 1.0 if pw[k] == 0 else -1.0
+        sd, cd = math.sin(pdelta[k]), math.cos(pdelta[k])
+        n0, n1, n2 = 0.0, -sgn * sd, cd
+        et0, et1, et2 = -n2 * e11, n2 * e10, n0 * e11 - n1 * e10
+        nt = math.sqrt(et0 * et0 + et1 * et1 + et2 * et2)
+        et0, et1, et2 = et0 / nt, et1 / nt, et2 / nt
+        ex0, ex1, ex2 = et1 * n2 - et2 * n1, et2 * n0 - et0 * n2, et0 * n1 - et1 * n0
+        ry, rz = prho[k, 0], prho[k, 1]
+        s0 = vc0 + w1 * rz - w2 * ry - V * kap * (y + ry)
+        s1 = vy - w0 * rz
+        s2 = vz + w0 * ry
+        pxi[k, 0] = (s0 * ex0 + s1 * ex1 + s2 * ex2) / V
+        pxi[k, 1] = (s0 * et0 + s1 * et1 + s2 * et2) / V
+        pxi[k, 2] = (w0 * n0 + w1 * n1 + w2 * n2) / V + kap * n2
+        pn[k, 0], pn[k, 1], pn[k, 2] = n0, n1, n2
+        pex[k, 0], pex[k, 1], pex[k, 2] = ex0, ex1, ex2
+        pet[k, 0], pet[k, 1], pet[k, 2] = et0, et1, et2
+        if math.isnan(pN[k]):
+            pN[k] = p[P_WHEEL_LOAD] / cd
+    if kinematic and table and npts == 2:
+        _load_transfer(p, row, npts, pN, prho, pn, pex, pet, pxi, po, load_factor)
+    F0 = F1 = F2 = M0 = M1 = M2 = 0.0
+    for k in range(npts):
+        N = pN[k]
+        fx, fy, mz = _creep(p, N, pxi[k, 0], pxi[k, 1], pxi[k, 2], row, po[k])
+        f0 = fx * pex[k, 0] + fy * pet[k, 0]
+        f1 = N * pn[k, 1] + fx * pex[k, 1] + fy * pet[k, 1]
+        f2 = N * pn[k, 2] + fx * pex[k, 2] + fy * pet[k, 2]
+        ry, rz = prho[k, 0], prho[k, 1]
+        F0 += f0
+        F1 += f1
+        F2 += f2
+        M0 += ry * f2 - rz * f1
+        M1 += rz * f0 + mz * pn[k, 1]
+        M2 += -ry * f0 + mz * pn[k, 2]
+    return F0, F1, F2, M0, M1, M2, out_of_table
+
+
+@njit(cache=True)
+def _load_transfer(p, row, npts, pN, prho, pn, pex, pet, pxi, po, load_factor):
+    """Quasi-static normal forces of a wheelset held in z and roll (see ``WheelRailElement._load_transfer``)."""
+    W2 = 2.0 * p[P_WHEEL_LOAD] * load_factor
+    for _ in range(3):
+        a = np.zeros((2, 2))
+        for k in range(2):
+            N = pN[k]
+            fx, fy, _mz = _creep(p, N, pxi[k, 0], pxi[k, 1], pxi[k, 2], row, po[k])
+            inv = 1.0 / N if N > 1e-9 else 0.0
+            gy = pn[k, 1] + (fx * pex[k, 1] + fy * pet[k, 1]) * inv
+            gz = pn[k, 2] + (fx * pex[k, 2] + fy * pet[k, 2]) * inv
+            a[k, 0] = gz
+            a[k, 1] = prho[k, 0] * gz - prho[k, 1] * gy
+        a11, a21 = a[0, 0], a[0, 1]
+        a12, a22 = a[1, 0], a[1, 1]
+        det = a11 * a22 - a12 * a21
+        if abs(det) < 1e-12:
+            return
+        nl = W2 * a22 / det
+        nr = -W2 * a21 / det
+        if nl < 0.0:
+            nl, nr = 0.0, W2 / a12
+        elif nr < 0.0:
+            nl, nr = W2 / a11, 0.0
+        pN[0], pN[1] = max(nl, 0.0), max(nr, 0.0)
