@@ -160,12 +160,14 @@ def truck(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = M
 
 
 def car(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU, table_dy: float = 1e-5,
-        normal: str = "elastic") -> VehicleSpec:
-    """The four-axle Cooperrider car: car body on two trucks at x = +-7.5 m."""
+        normal: str = "elastic", table: str = "railmbs") -> VehicleSpec:
+    """The four-axle Cooperrider car: car body on two trucks at x = +-7.5 m.
+
+    ``table="rsgeo"`` uses the published model's RSGEO table (single-point contact)."""
     body = CarBody("car body", M_CAR, I_CAR, (0.0, 0.0, Z_CAR), free=("y", "z", "roll", "pitch", "yaw"))
     f1, w1, e1 = _truck_elements("leading", U1, body.name)
     f2, w2, e2 = _truck_elements("trailing", -U1, body.name)
-    contact = TableContact(contact_table(table_dy), E=E_STEEL, nu=nu)
+    contact = TableContact(_table(table, table_dy, nu), E=E_STEEL, nu=nu)
     return VehicleSpec("Cooperrider car", (body, f1, *w1, f2, *w2), tuple(e1 + e2), contact, _creep(law, G, nu, mu),
                        normal=normal)
 
