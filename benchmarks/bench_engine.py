@@ -4,7 +4,11 @@
    :mod:`railmbs.reference`) at 70 m/s, rtol 1e-6: Exudyn (DOPRI5, Python connector user functions)
    against scipy ``solve_ivp`` (RK45) on the numpy reference model, the same equations and
    tolerance, measured in the same run; simulated seconds per wall second and their ratio.
-2. The nonlinear Cooperrider truck (S1002/UIC60, SHE) hunting at 70 m/s, rtol 1e-6, elastic and
+2. The nonlinear lateral/yaw Cooperrider truck (``vehicles/cooperrider.py:lateral_truck``: S1002/UIC60,
+   SHE, quasi-static contact) hunting on its 1 mm limit cycle at 70 m/s, rtol 1e-6: Exudyn (DOPRI5,
+   compiled wheel-rail kernel) against scipy ``solve_ivp`` (RK45) on the same equations in numpy
+   (:func:`railmbs.reference.bogie_rhs` with the Python wheel-rail reference forces); ratio.
+3. The full nonlinear Cooperrider truck (S1002/UIC60, SHE) hunting at 70 m/s, rtol 1e-6, elastic and
    quasi-static (kinematic) normal contact: simulated seconds per wall second, and where the time
    goes (user-function calls x cost per call).
 """
@@ -93,6 +97,30 @@ def main() -> None:
           f"ratio to scipy {t_sp / t_imp:.2f}")
 
     cr = _cooperrider()
+    ml = assemble(cr.lateral_truck(), V)
+    els = [ml.elements["frame wheelset 1"], ml.elements["frame wheelset 2"]]
+
+    def contact(i, y, psi, yd, psid):
+        F, M = els[i].evaluate(0.0, (0.0, y, 0.0), (0.0, 0.0, psi), (0.0, yd, 0.0), (0.0, 0.0, psid), record=False)
+        return F[1], M[2]
+
+    f = ref.bogie_rhs(cr.lateral_truck_data(), V, contact)
+    xl = ml.disturbed_state(**{"frame wheelset 1__y": 3e-3})
+    zl = np.zeros(12)
+    zl[0] = 3e-3
+    calls = count_calls(ml)
+    t0 = time.perf_counter()
+    trl = simulate(ml, T_END, xl, speed=V, rtol=1e-6, atol=1e-9, output_step=0.01)
+    t_exu = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    sol = solve_ivp(f, (0, T_END), zl, rtol=1e-6, atol=1e-9, method="RK45")
+    t_sp = time.perf_counter() - t0
+    amp = 0.5 * np.ptp(trl["frame wheelset 1.y"][trl.t >= T_END - 1.0])
+    print(f"lateral Cooperrider truck (S1002/UIC60, SHE, quasi-static) hunting at {V} m/s ({amp * 1e3:.2f} mm), "
+          f"{T_END} s, rtol 1e-6:")
+    print(f"  Exudyn DOPRI5: {T_END / t_exu:8.2f} sim-s/wall-s ({trl.status}, {calls[0]} wheel-rail calls)")
+    print(f"  scipy RK45 on the numpy reference: {T_END / t_sp:8.2f} sim-s/wall-s ({sol.nfev} RHS evaluations)")
+    print(f"  ratio Exudyn / scipy: {t_sp / t_exu:.2f}")
     for normal in ("elastic", "kinematic"):
         mt = assemble(cr.truck(table_dy=2e-5, normal=normal), V)
         calls = count_calls(mt)

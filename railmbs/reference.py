@@ -74,15 +74,17 @@ class BogieData:
     cpsi2: float = 0.0
 
 
-def bogie_matrices(d: BogieData, V: float):
-    """(M, C, K) over (y1, psi1, y2, psi2, yf, psif); wheelset 1 leads at x = +b."""
+def bogie_matrices(d: BogieData, V: float, creep: bool = True):
+    """(M, C, K) over (y1, psi1, y2, psi2, yf, psif); wheelset 1 leads at x = +b. ``creep=False``
+    leaves the linear creep terms out (the suspension alone, for :func:`bogie_rhs`)."""
     M = np.diag([d.w.m, d.w.I, d.w.m, d.w.I, d.mf, d.If])
     C = np.zeros((6, 6))
     K = np.zeros((6, 6))
     Cc, Kc = _creep_matrices(d.w, V)
     for i, x in ((0, d.b), (2, -d.b)):
-        C[i:i + 2, i:i + 2] += Cc
-        K[i:i + 2, i:i + 2] += Kc
+        if creep:
+            C[i:i + 2, i:i + 2] += Cc
+            K[i:i + 2, i:i + 2] += Kc
         # primary lateral element between wheelset (y_i) and frame point (y_f + x psi_f)
         g = np.zeros(6)
         g[i], g[4], g[5] = 1.0, -1.0, -x
@@ -98,6 +100,24 @@ def bogie_matrices(d: BogieData, V: float):
     C[4, 4] += d.cy2
     C[5, 5] += d.cpsi2
     return M, C, K
+
+
+def bogie_rhs(d: BogieData, V: float, contact):
+    """Right-hand side f(t, x) of the bogie with nonlinear wheel-rail forces, x = (q, q') over the
+    coordinates of :func:`bogie_matrices`: M q'' + C q' + K q = F(q, q') with the suspension's M, C, K
+    and ``contact(i, y, psi, y_dot, psi_dot) -> (F_y, M_z)`` (N, N m) the contact force and yaw moment
+    on wheelset i (0 leading, 1 trailing) at speed V (m/s)."""
+    M, C, K = bogie_matrices(d, V, creep=False)
+    Minv = np.linalg.inv(M)
+
+    def f(t, x):
+        q, v = x[:6], x[6:]
+        F = np.zeros(6)
+        for i in (0, 1):
+            F[2 * i], F[2 * i + 1] = contact(i, q[2 * i], q[2 * i + 1], v[2 * i], v[2 * i + 1])
+        return np.concatenate([v, Minv @ (F - C @ v - K @ q)])
+
+    return f
 
 
 def eigenvalues(A: np.ndarray) -> np.ndarray:

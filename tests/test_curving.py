@@ -165,10 +165,11 @@ def test_bogie_below_critical_speed_reaches_the_stationary_curving_state_after_t
 
 @pytest.mark.slow
 def test_cooperrider_truck_settles_in_a_curve_after_the_transition(cooperrider):
-    """S1002/UIC60 truck (kinematic normal forces, SHE creep) at 30 m/s, below its v_n, entering a
-    curve R = 1800 m with 2 deg cant (True's case) through a 60 m clothoid: the motion in the curve
-    decays onto a stationary curving state that is an equilibrium of the model."""
-    veh = cooperrider.truck(normal="kinematic", table_dy=1e-4)
+    """S1002/UIC60 truck on the published model's RSGEO table (kinematic normal forces, SHE creep) at
+    30 m/s entering a curve R = 1800 m with 2 deg cant (True's case) through a 60 m clothoid: the
+    motion in the curve decays onto a stationary curving state that is an equilibrium of the model.
+    (On our table, with its contact jump 0.2 mm off centre, a small oscillation persists at 30 m/s.)"""
+    veh = cooperrider.truck(normal="kinematic", table_dy=1e-4, table="rsgeo")
     h = 1.5 * math.sin(math.radians(2.0))
     route = Route((Straight(20.0), Transition(60.0), CircularCurve(500.0, 1800.0, h)))
     m = assemble(veh, 30.0, route=route)

@@ -26,6 +26,7 @@ from dataclasses import replace
 from functools import lru_cache
 from importlib.resources import files
 
+from railmbs import reference
 from railmbs.contact import build_contact_table, read_rsgeo, rsgeo_contact_table, wheel_rail_geometry
 from railmbs.vehicle import (
     BogieFrame,
@@ -39,6 +40,7 @@ from railmbs.vehicle import (
     VehicleSpec,
     Wheelset,
     restrained_wheelset,
+    two_axle_bogie,
 )
 
 E_STEEL = 2.1e11  # Pa, sheet §3.5
@@ -183,6 +185,37 @@ def wheelset(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float 
                                wheel_load=(2 * F_PRIM + M_WS * G_ACC) / 2, name="Cooperrider wheelset")
 
 
+SEC_LATERAL = (2 * K4, 2 * D2)  # 364 600 N/m, 58 400 N s/m (§5)
+SEC_YAW = (2 * K6 * 1.5**2, 2 * D6 * 1.5**2)  # 4 065 075 N m/rad, 750 010.5 N m s/rad (§5)
+
+
+def lateral_truck(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU, table_dy: float = 2e-5,
+                  table: str = "railmbs") -> VehicleSpec:
+    """A lateral/yaw reduction of the truck (§5 notes it; DYTSI does not make it): wheelsets and
+    frame free in y and yaw only, spin held at the nominal rolling speed, quasi-static contact with
+    the full truck's wheel load (66 602.3 N); primary lateral 2 K1 and yaw 2 K2 s1^2 per axle,
+    secondary lateral and yaw to the held car body. The equations of
+    :func:`railmbs.reference.bogie_rhs` with :func:`lateral_truck_data`: the numpy cross-check of the
+    nonlinear engine and the baseline of the engine benchmark."""
+    ws = Wheelset("wheelset", M_WS, I_WS, (0.0, 0.0, R0), free=("y", "yaw"), r0=R0)
+    fr = BogieFrame("frame", M_FRAME, I_FRAME, (0.0, 0.0, Z_FRAME), free=("y", "yaw"))
+    sec = (SpringDamper("secondary", "ground", "frame", (0.0, 0.0, Z_FRAME), stiffness=(0.0, SEC_LATERAL[0], 0.0),
+                        damping=(0.0, SEC_LATERAL[1], 0.0), rot_stiffness=(0.0, 0.0, SEC_YAW[0]),
+                        rot_damping=(0.0, 0.0, SEC_YAW[1])),)
+    contact = TableContact(_table(table, table_dy, nu), E=E_STEEL, nu=nu, two_point=False)
+    return two_axle_bogie(ws, fr, U2, contact, _creep(law, G, nu, mu), primary_half_spacing=S1,
+                          primary_stiffness=(K2, K1, 0.0), secondary=sec, normal="kinematic",
+                          wheel_load=(2 * F_PRIM + M_WS * G_ACC) / 2, name="Cooperrider lateral truck")
+
+
+def lateral_truck_data() -> reference.BogieData:
+    """The suspension of :func:`lateral_truck` for :func:`railmbs.reference.bogie_rhs` (the creep
+    entries of the wheelset data are unused there)."""
+    w = reference.ConicalWheelsetData(M_WS, I_WS[2], 0.0, 0.0, A_LAT, R0, 0.0)
+    return reference.BogieData(w, U2, M_FRAME, I_FRAME[2], ky1=2 * K1, kpsi1=2 * K2 * S1**2, ky2=SEC_LATERAL[0],
+                               kpsi2=SEC_YAW[0], cy2=SEC_LATERAL[1], cpsi2=SEC_YAW[1])
+
+
 def wickens_a() -> VehicleSpec:
     """Closed-form case A: m 1500 kg, I 800 kg m^2, f11 = f22 = 1e7 N, l0 0.75 m, r0 0.45 m, lambda 0.15,
     k_y = k_psi = 1e6 (N/m, N m/rad); V_c = 46.271 m/s."""
@@ -208,5 +241,6 @@ def wickens_a_flanged(clearance: float = 9.1e-3, stiffness: float = 14.6e6) -> V
     return replace(veh, name="Wickens case A with flange", suspensions=veh.suspensions + (flange,))
 
 
-VEHICLES = {"truck": truck, "car": car, "wheelset": wheelset, "wickens_a": wickens_a, "wickens_b": wickens_b,
+VEHICLES = {"truck": truck, "car": car, "lateral_truck": lateral_truck, "wheelset": wheelset, "wickens_a": wickens_a,
+            "wickens_b": wickens_b,
             "wickens_a_flanged": wickens_a_flanged}

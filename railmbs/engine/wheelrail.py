@@ -232,8 +232,8 @@ class WheelRailElement:
         self._y0 = float(t.y[0])
         self._inv_dy = 1.0 / t.dy
         self._n = t.y.size
-        self._rows = [tuple(r) for r in data]  # Python tuples: fast scalar access
-        self._slopes = [tuple(r) for r in slopes]
+        self._rows = [tuple(r) for r in data.tolist()]  # Python floats: fast scalar access
+        self._slopes = [tuple(r) for r in slopes.tolist()]
         # the same Hermite cubic per interval as polynomial coefficients in w (Horner form, numpy):
         # evaluating all columns at once costs a few numpy operations instead of a Python loop
         a, b, da, db = data[:-1], data[1:], slopes[:-1], slopes[1:]
@@ -322,6 +322,20 @@ class WheelRailElement:
         V, kap, frame_rate, g, disp, rot, vel, angvel = self._track_axes(t, disp, rot, vel, angvel)
         y, z = disp[1], disp[2]
         phi, psi = rot[0], rot[2]
+        body_angvel = angvel  # of the coordinates: the gyroscopic couple below
+        if self.normal == "kinematic" and isinstance(self.contact, TableContact):
+            # quasi-static contact: the contact points move as those of a wheelset in rigid contact, at
+            # the table's height and roll for its lateral displacement (the held z and roll coordinates
+            # stay centred). The roll matters: on level rails both contact points lie equally deep below
+            # the axle in track axes, and the rolling-radius difference acts through the rolled spin axis.
+            # Like the roll inertia, the gyroscopic couple of this geometric roll is left out: at the
+            # flange (d phi_r / dy up to 10 rad/m) it would act as an impulsive yaw moment.
+            flag = self.out_of_table
+            row, dz_dy, dphi_dy = self._row(y)
+            self.out_of_table = flag or self.out_of_table
+            z, phi = row[0], row[1]
+            vel = (vel[0], vel[1], dz_dy * vel[1])
+            angvel = (dphi_dy * vel[1], angvel[1], angvel[2])
         Omega = V / self.r_centre
         # total angular velocity: measured perturbation + nominal spin about the rolled/yawed axle
         ea = (-math.sin(psi) * math.cos(phi), math.cos(psi) * math.cos(phi), math.sin(phi))
@@ -374,7 +388,7 @@ class WheelRailElement:
                 vert[wheel] += f2
                 if best[wheel] is None or N > best[wheel][0]:
                     best[wheel] = (N, delta, xi, (fx, fy, mz), y + rho[1])
-        F, M = self._vehicle_axes(F, M, g, Omega, angvel, frame_rate)
+        F, M = self._vehicle_axes(F, M, g, Omega, body_angvel, frame_rate)
         if not record:
             return F, M
         empty = (0.0, float("nan"), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), float("nan"))

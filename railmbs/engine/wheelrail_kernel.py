@@ -117,6 +117,8 @@ def contact_forces(p, coef, V, Omega, kap, load_factor, y, z, phi, psi, vx, vy, 
     wx, wy, wz (rad/s) its angular velocity without the nominal spin.
 
     Returns (Fx, Fy, Fz, Mx, My, Mz, out_of_table) with forces in N, moments in N m about the centre.
+    With quasi-static contact on a table, the contact points move with the rigid-contact height and
+    roll of the table row (see ``WheelRailElement.evaluate``).
     """
     r0 = p[P_R0]
     out_of_table = 0.0
@@ -152,6 +154,8 @@ def contact_forces(p, coef, V, Omega, kap, load_factor, y, z, phi, psi, vx, vy, 
         dz_dy = (coef[i, 1, 0] + (2.0 * coef[i, 2, 0] + 3.0 * coef[i, 3, 0] * w) * w) * inv
         dphi_dy = (coef[i, 1, 1] + (2.0 * coef[i, 2, 1] + 3.0 * coef[i, 3, 1] * w) * w) * inv
         z_r, phi_r = row[0], row[1]
+        if kinematic:  # contact points of the wheelset in rigid contact: the table's roll and height for y
+            phi, wx, vz = phi_r, dphi_dy * vy, dz_dy * vy
         nslots = (int(p[P_SLOTS_LEFT]), int(p[P_SLOTS_RIGHT]))
         first = (2, 2 + SLOT_WIDTH * nslots[0])
         dz, dphi = z - z_r, phi - phi_r
