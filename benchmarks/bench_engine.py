@@ -129,14 +129,17 @@ def main() -> None:
         trt = simulate(mt, 1.0, x0, speed=V, rtol=1e-6, atol=1e-8, output_step=0.01)
         wall = time.perf_counter() - t0
         n_calls = calls[0]
-        # cost of one wheel-rail call, measured on its own: Exudyn's user function (compiled kernel
-        # inside), and the Python reference implementation of the same forces
+        # cost of one wheel-rail call, measured on its own: the user function Exudyn calls (compiled
+        # kernel inside), and the Python reference implementation of the same forces
         el = next(iter(mt.elements.values()))
         i = mt.index(f"{el.wheelset.name}.x")
         q = mt.state_vector()
-        args = (None, 0.0, 0, list(q[i:i + 3]), list(q[i + 3:i + 6]), [0, 0.01, 0], [0.01, 0, 0.01])
-        t_uf = per_call(lambda a=args, e=el: e.user_function(*a))
-        t_py = per_call(lambda a=args, e=el: e.evaluate(*a[1:1], 0.0, *a[3:], record=False), 2000)
+        n = mt.n_coordinates
+        qo = np.concatenate([q[i:i + 6], [q[el.spin_index]]])
+        vo = np.concatenate([[0.0, 0.01, 0.0, 0.01, 0.0, 0.01], [0.0]])
+        t_uf = per_call(lambda e=el, a=qo, b=vo: e.generic_user_function(None, 0.0, 0, a, b))
+        state = el.wheelset_state(q[:n], q[n:], i)
+        t_py = per_call(lambda e=el, s=state: e.evaluate(0.0, *s, record=False), 2000)
         print(f"Cooperrider truck ({normal} normal contact, SHE) at {V} m/s, 1 s, rtol 1e-6: "
               f"{1.0 / wall:.2f} sim-s/wall-s; {n_calls} wheel-rail calls x {t_uf * 1e6:.1f} us = "
               f"{n_calls * t_uf:.2f} s of {wall:.2f} s wall ({n_calls * t_uf / wall:.0%} in user functions, "

@@ -102,20 +102,31 @@ def bogie_matrices(d: BogieData, V: float, creep: bool = True):
     return M, C, K
 
 
-def bogie_rhs(d: BogieData, V: float, contact):
+def bogie_rhs(d: BogieData, V: float, contact, spin_inertia: float | None = None):
     """Right-hand side f(t, x) of the bogie with nonlinear wheel-rail forces, x = (q, q') over the
     coordinates of :func:`bogie_matrices`: M q'' + C q' + K q = F(q, q') with the suspension's M, C, K
     and ``contact(i, y, psi, y_dot, psi_dot) -> (F_y, M_z)`` (N, N m) the contact force and yaw moment
-    on wheelset i (0 leading, 1 trailing) at speed V (m/s)."""
+    on wheelset i (0 leading, 1 trailing) at speed V (m/s).
+
+    With ``spin_inertia`` (kg m^2) the two wheelsets' spin perturbations beta_1, beta_2 (rad) are
+    appended to q: I_y beta'' = M_spin, and the callable is
+    ``contact(i, y, psi, y_dot, psi_dot, beta_dot) -> (F_y, M_z, M_spin)``."""
     M, C, K = bogie_matrices(d, V, creep=False)
     Minv = np.linalg.inv(M)
+    n = 6 if spin_inertia is None else 8
 
     def f(t, x):
-        q, v = x[:6], x[6:]
+        q, v = x[:n], x[n:]
         F = np.zeros(6)
+        acc_spin = []
         for i in (0, 1):
-            F[2 * i], F[2 * i + 1] = contact(i, q[2 * i], q[2 * i + 1], v[2 * i], v[2 * i + 1])
-        return np.concatenate([v, Minv @ (F - C @ v - K @ q)])
+            if spin_inertia is None:
+                F[2 * i], F[2 * i + 1] = contact(i, q[2 * i], q[2 * i + 1], v[2 * i], v[2 * i + 1])
+            else:
+                F[2 * i], F[2 * i + 1], m_spin = contact(i, q[2 * i], q[2 * i + 1], v[2 * i], v[2 * i + 1], v[6 + i])
+                acc_spin.append(m_spin / spin_inertia)
+        acc = Minv @ (F - C @ v[:6] - K @ q[:6])
+        return np.concatenate([v, acc, acc_spin])
 
     return f
 

@@ -5,7 +5,12 @@ known). Single-point elastic contact, as the RSGEO-based published model.
 
 Two contact tables: our S1002/UIC60 1:40 geometry at gauge 1435 mm and flange-back spacing 1360 mm
 (flange contact from 6.3 mm), and the RSGEO table the published model used (shipped with DYTSI,
-flange contact from about 7.9 mm), with the shear modulus of the DTU code, G = E/(2(1-nu))."""
+flange contact from about 7.9 mm), with the shear modulus of the DTU code, G = E/(2(1-nu)).
+
+On the RSGEO table both published speeds are reproduced within the +-10 %: linear 110.22 m/s
+(-6.0 %), v_n 57.50 m/s by continuation (+6.5 %), on a subcritical branch that ends in flange contact.
+(Until the wheelset spin became a coordinate of its own, the drifting spin angle tilted the wheelset
+node's yaw axis and this branch ended at the Hopf point.)"""
 
 import numpy as np
 import pytest
@@ -79,19 +84,14 @@ def _amplitude(tr, name, t0, t1):
 
 
 @pytest.mark.slow
-def test_published_table_truck_leaves_the_steady_motion_only_above_the_linear_speed(published_truck,
-                                                                                    published_linear):
-    """10 s below the linear speed (100 m/s) a 4.5 mm lateral displacement of every body dies away;
-    5 s above it (115 m/s) a 0.5 mm one grows into an oscillation of millimetres."""
-    m, v_lin, ws = published_truck, published_linear.v_linear, "truck leading wheelset.y"
-    below = simulate(m, 10.0, disturbed_everywhere(m, 4.5e-3), speed=v_lin - 10.0, **IMPLICIT)
+def test_published_table_truck_is_unstable_above_the_linear_speed(published_truck, published_linear):
+    """5 s at 5 m/s above the Hopf point: a 0.5 mm lateral displacement of every body grows to
+    millimetres (measured 3.99 mm)."""
+    m, v_lin = published_truck, published_linear.v_linear
     above = simulate(m, 5.0, disturbed_everywhere(m, 0.5e-3), speed=v_lin + 5.0, **IMPLICIT)
-    assert below.success and above.success
-    a_first, a_last = _amplitude(below, ws, 0.0, 1.0), _amplitude(below, ws, 9.0, 10.0)
-    a_grown = _amplitude(above, ws, 4.0, 5.0)
-    print(f"{v_lin - 10:.1f} m/s: {a_first * 1e3:.2f} -> {a_last * 1e3:.2f} mm in 10 s; "
-          f"{v_lin + 5:.1f} m/s: 0.5 -> {a_grown * 1e3:.2f} mm in 5 s")
-    assert a_last < 0.6 * a_first
+    assert above.success
+    a_grown = _amplitude(above, "truck leading wheelset.y", 4.0, 5.0)
+    print(f"{v_lin + 5:.1f} m/s: 0.5 -> {a_grown * 1e3:.2f} mm in 5 s")
     assert a_grown > 5 * 0.5e-3
 
 
@@ -103,22 +103,62 @@ def published_continuation(published_truck, published_linear):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured v_n = 109.92 m/s by continuation (+104 %): with the data sheet's "
-                                       "suspension the published-table truck has a nearly supercritical Hopf point "
-                                       "at 110.2 m/s (4.7 Hz) and no flange-contact branch below it (8 mm "
-                                       "disturbances decay at 70-100 m/s); the published model's added yaw and pitch "
-                                       "dampers are not known")
 def test_published_table_truck_nonlinear_speed_within_10_percent(published_continuation):
+    """Continuation at 0.1 m/s from the hunting motion at 115 m/s (measured: v_n = 57.50 m/s, +6.5 %)."""
     res = published_continuation
-    print(f"continuation: {res.message}; {res.run['simulated_s']:.0f} s simulated, {res.run['wall_s']:.0f} s wall")
+    print(f"continuation: {res.message}; {res.run['simulated_s']:.0f} s simulated, {res.run['wall_s']:.0f} s wall; "
+          f"{res.v_nonlinear / V_N_REF - 1:+.1%} against {V_N_REF} m/s")
     assert res.status == "converged"
     assert res.v_nonlinear == pytest.approx(V_N_REF, rel=0.10)
 
 
 @pytest.mark.slow
-def test_published_table_truck_hunting_ends_at_its_hopf_point(published_continuation, published_linear):
-    """What this model does instead: the periodic branch followed down from 115 m/s ends within
-    1 m/s of the Hopf point (a nearly supercritical bifurcation), with the result's status."""
+def test_published_table_truck_hunting_branch_is_subcritical(published_continuation, published_linear):
+    """The shape of the published bifurcation diagram: the periodic branch born at the Hopf point grows
+    as the speed falls (measured 4.0 mm at 115 m/s, 7.9 mm at 60 m/s, 8.2 mm at the fold), so v_n lies
+    far below the linear speed, and the fold is in flange contact (RSGEO table: from about 7.9 mm)."""
     res = published_continuation
-    assert res.status == "converged", res.message
-    assert abs(res.v_nonlinear - published_linear.v_linear) < 1.0
+    on_branch = [(v, a) for v, st, a in zip(res.speeds, res.states, res.amplitudes, strict=True)
+                 if st.startswith("hunting") and v >= res.v_nonlinear]
+    on_branch.sort(reverse=True)
+    amps = [a for _, a in on_branch]
+    print([(round(v, 2), round(a * 1e3, 2)) for v, a in on_branch])
+    assert res.v_nonlinear < 0.6 * published_linear.v_linear
+    assert all(a2 > a1 for a1, a2 in zip(amps, amps[1:], strict=False))  # grows towards the fold
+    assert amps[-1] > 7.5e-3
+
+
+@pytest.mark.slow
+def test_published_table_truck_decays_below_v_n_and_hunts_above(published_truck, published_continuation):
+    """Below v_n (0.9 v_n) a 4.5 mm lateral displacement of every body dies away in 8 s; above it
+    (1.1 v_n), started from the hunting motion the continuation reached at the lowest speed of its
+    coarse steps, the flange-contact cycle is sustained."""
+    m, v_n = published_truck, published_continuation.v_nonlinear
+    ws = "truck leading wheelset.y"
+    below = simulate(m, 8.0, disturbed_everywhere(m, 4.5e-3), speed=0.9 * v_n, **IMPLICIT)
+    x_hunt = simulate(m, 8.0, disturbed_everywhere(m, 4.5e-3), speed=75.0, **IMPLICIT).final_state
+    above = simulate(m, 8.0, x_hunt, speed=1.1 * v_n, **IMPLICIT)
+    assert below.success and above.success
+    a_below = _amplitude(below, ws, 7.0, 8.0)
+    a_above = [_amplitude(above, ws, t, t + 1.0) for t in (6.0, 7.0)]
+    print(f"{0.9 * v_n:.1f} m/s: 4.5 -> {a_below * 1e3:.3f} mm in 8 s; {1.1 * v_n:.1f} m/s: "
+          f"{a_above[0] * 1e3:.2f}, {a_above[1] * 1e3:.2f} mm in the 7th and 8th second")
+    assert a_below < 0.1e-3
+    assert min(a_above) > 6e-3 and abs(a_above[1] / a_above[0] - 1) < 0.05
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="measured: continuation 57.50, sweep from 4.5 mm 65.39, ramping (-2, -1 m/s^2, "
+                                       "linear extrapolation) 65.92 m/s. The methods find different attractors: the "
+                                       "4.5 mm start falls outside the flange-contact cycle's basin below 65.4 m/s "
+                                       "(the extended sweep, up to 6.75 mm, reaches 60.23 m/s), and a ramp at -0.5 "
+                                       "m/s^2 stays on a smaller 4.1-4.4 mm motion that ends near 95 m/s")
+def test_published_table_truck_methods_agree(published_truck, published_continuation):
+    opt = CriticalSpeedOptions(speed_step=5.0, resolution=0.1, v_min=20.0, solver="implicit", step=2.5e-4)
+    sweep = nonlinear_critical_speed(published_truck, "sweep", v_start=115.0, options=opt)
+    ramp = nonlinear_critical_speed(published_truck, "ramping", v_start=115.0, options=opt)
+    v_c = published_continuation.v_nonlinear
+    print(f"continuation {v_c:.2f}, sweep {sweep.v_nonlinear:.2f} ({sweep.message}), ramping {ramp.v_nonlinear:.2f} "
+          f"({ramp.message})")
+    assert sweep.v_nonlinear == pytest.approx(v_c, abs=2 * opt.resolution)
+    assert ramp.v_nonlinear == pytest.approx(v_c, abs=2 * opt.resolution)

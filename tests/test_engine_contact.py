@@ -132,7 +132,7 @@ def test_full_car_static_wheel_loads_equal_the_weight_distribution(cooperrider):
     for name, el in m.elements.items():
         i = m.index(f"{name}.x")
         n = m.n_coordinates
-        st = el.evaluate(0.0, x[i:i + 3], x[i + 3:i + 6], x[n + i:n + i + 3], x[n + i + 3:n + i + 6])
+        st = el.evaluate(0.0, *el.wheelset_state(x[:n], x[n:], i))
         loads += list(st.vertical)
     weight = m.vehicle.total_mass * m.vehicle.gravity
     print("wheel loads (N):", np.round(loads, 2), "weight / 8 =", weight / 8)

@@ -66,7 +66,7 @@ def test_vertical_track_mass_carries_the_wheel_loads(cooperrider):
     ft = FlexibleTrack(200.0, 4e7, 2e5, 300.0, kv, 5e5)
     veh = cooperrider.truck(normal="elastic", table_dy=1e-4)
     m = assemble(veh, 30.0, route=Route.straight(flexible=ft))
-    assert m.n_coordinates == 18 + 4
+    assert m.n_coordinates == 18 + 2 + 4  # bodies, two spin coordinates, two track masses per wheelset
     x = m.state_vector()
     n = m.n_coordinates
     for name, el in m.elements.items():

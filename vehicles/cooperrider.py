@@ -190,14 +190,15 @@ SEC_YAW = (2 * K6 * 1.5**2, 2 * D6 * 1.5**2)  # 4 065 075 N m/rad, 750 010.5 N m
 
 
 def lateral_truck(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU, table_dy: float = 2e-5,
-                  table: str = "railmbs") -> VehicleSpec:
+                  table: str = "railmbs", spin: bool = False) -> VehicleSpec:
     """A lateral/yaw reduction of the truck (§5 notes it; DYTSI does not make it): wheelsets and
-    frame free in y and yaw only, spin held at the nominal rolling speed, quasi-static contact with
+    frame free in y and yaw only (``spin=True``: the wheelsets' spin too; else it is held at the nominal
+    rolling speed), quasi-static contact with
     the full truck's wheel load (66 602.3 N); primary lateral 2 K1 and yaw 2 K2 s1^2 per axle,
     secondary lateral and yaw to the held car body. The equations of
     :func:`railmbs.reference.bogie_rhs` with :func:`lateral_truck_data`: the numpy cross-check of the
     nonlinear engine and the baseline of the engine benchmark."""
-    ws = Wheelset("wheelset", M_WS, I_WS, (0.0, 0.0, R0), free=("y", "yaw"), r0=R0)
+    ws = Wheelset("wheelset", M_WS, I_WS, (0.0, 0.0, R0), free=("y", "yaw", "pitch") if spin else ("y", "yaw"), r0=R0)
     fr = BogieFrame("frame", M_FRAME, I_FRAME, (0.0, 0.0, Z_FRAME), free=("y", "yaw"))
     sec = (SpringDamper("secondary", "ground", "frame", (0.0, 0.0, Z_FRAME), stiffness=(0.0, SEC_LATERAL[0], 0.0),
                         damping=(0.0, SEC_LATERAL[1], 0.0), rot_stiffness=(0.0, 0.0, SEC_YAW[0]),

@@ -5,10 +5,14 @@ displacements (x, y, z, roll, pitch, yaw) from the nominal position in the vehic
 moves with the vehicle along straight track and is inertial there. Coordinates not listed in a
 body's ``free`` are held by ``CoordinateConstraint``\\ s. Wheelset rotations stay small because the
 nominal spin is not a body rotation (see :mod:`railmbs.engine.wheelrail`), so the Rxyz node never
-nears its singularity. Suspensions are ``CartesianSpringDamper`` (translations) and
-``RigidBodySpringDamper`` (rotations); wheel-rail forces are one ``RigidBodySpringDamper`` per
-wheelset with a Python ``springForceTorqueUserFunction``, which Exudyn includes in its
-linearisation (unlike load user functions).
+nears its singularity. A free wheelset spin perturbation is a coordinate of its own (named
+``<wheelset>.pitch``; the node's pitch, ``<wheelset>.axle pitch``, is held at 0): the spin angle
+drifts without bound while a wheelset hunts (its mean rolling radius changes), and as the node's
+middle Rxyz angle it would tilt the node's yaw axis. Suspensions are ``CartesianSpringDamper``
+(translations) and ``RigidBodySpringDamper`` (rotations). Wheel-rail forces are a Python user function
+per wheelset, which Exudyn includes in its linearisation (unlike load user functions): an
+``ObjectGenericODE2`` over the wheelset node, its spin coordinate and its track masses, or a
+``RigidBodySpringDamper`` where the wheelset has neither.
 """
 
 from __future__ import annotations
@@ -42,6 +46,8 @@ from ..vehicle.specs import COORDINATES, GROUND, BumpStop, DryFrictionDamper, Ve
 from .maxwell import add_maxwell_damper
 from .trackframe import TrackSampler, frame_loads
 from .wheelrail import SpeedProgram, WheelRailElement
+
+AXLE_PITCH = "axle pitch"  # name of a spinning wheelset's node pitch coordinate (held at 0)
 
 
 @dataclass(eq=False)
@@ -167,11 +173,14 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
         return samplers[offset]
 
     nodes, bodies, names = {}, {}, []
+    spinning = {b.name for b in vehicle.bodies if isinstance(b, Wheelset) and "pitch" in b.free}
     for b in vehicle.bodies:
         n = mbs.AddNode(NodeRigidBodyRxyz(referenceCoordinates=list(b.position) + [0.0, 0.0, 0.0]))
         o = mbs.AddObject(ObjectRigidBody(mass=b.mass, inertia=list(b.inertia) + [0.0, 0.0, 0.0], nodeNumber=n))
         nodes[b.name], bodies[b.name] = n, o
-        names += [f"{b.name}.{c}" for c in COORDINATES]
+        # a free wheelset spin is its own coordinate (added with the wheel-rail element); the node's
+        # middle Rxyz angle stays 0, so the accumulating spin angle never tilts the node's yaw axis
+        names += [f"{b.name}.{AXLE_PITCH if c == 'pitch' and b.name in spinning else c}" for c in COORDINATES]
         if curved:  # gravity in the canted frame, centrifugal and yaw-acceleration loads
             force, torque = frame_loads(sampler(b.position[0]), prog, b.mass, b.inertia[2], vehicle.gravity)
             mbs.AddLoad(LoadForceVector(markerNumber=mbs.AddMarker(MarkerBodyPosition(bodyNumber=o)),
@@ -187,11 +196,13 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
         free = set(b.free)
         if isinstance(b, Wheelset) and vehicle.normal == "kinematic":
             free -= {"z", "roll"}
+        if b.name in spinning:
+            free -= {"pitch"}
         for k, c in enumerate(COORDINATES):
             if c not in free:
                 m = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nodes[b.name], coordinate=k))
                 mbs.AddObject(CoordinateConstraint(markerNumbers=[gmarker, m]))
-                held.append(f"{b.name}.{c}")
+                held.append(f"{b.name}.{AXLE_PITCH if c == 'pitch' and b.name in spinning else c}")
 
     def position_marker(body: str, point):
         if body == GROUND:
@@ -242,29 +253,42 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
     track_nodes = []
     for ws in vehicle.wheelsets:
         el = WheelRailElement(ws, vehicle.contact, vehicle.creep, vehicle.normal, vehicle.static_wheel_load, prog)
-        el.free_mask = tuple(0.0 if f"{ws.name}.{c}" in held else 1.0 for c in COORDINATES)
+        el.free_mask = tuple(0.0 if f"{ws.name}.{c}" in held or (c == "pitch" and ws.name in spinning) else 1.0
+                             for c in COORDINATES)
         el.gravity = vehicle.gravity
         if curved:
             el.track = sampler(ws.position[0])
         elements[ws.name] = el
-        if flexible is not None:
-            # track masses under the wheelset: a generic ODE2 object couples the wheelset node and the
-            # track node, with the contact forces and their reaction on the track in one user function
-            coords = flexible.coordinates
-            nt = mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0] * len(coords),
-                                             initialCoordinates=[0.0] * len(coords),
-                                             initialCoordinates_t=[0.0] * len(coords),
-                                             numberOfODE2Coordinates=len(coords)))
-            track_nodes.append(nt)
+        extra = []  # further nodes of the wheel-rail object: the spin, then the track masses
+        if ws.name in spinning:
+            extra.append(mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0], initialCoordinates=[0.0],
+                                                     initialCoordinates_t=[0.0], numberOfODE2Coordinates=1)))
+            names.append(f"{ws.name}.pitch")
+            el.spin_dofs = 1
+        coords = flexible.coordinates if flexible is not None else ()
+        if coords:
+            # track masses under the wheelset, with the contact forces' reaction in the same user function
+            extra.append(mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0] * len(coords),
+                                                     initialCoordinates=[0.0] * len(coords),
+                                                     initialCoordinates_t=[0.0] * len(coords),
+                                                     numberOfODE2Coordinates=len(coords))))
             names += [f"{ws.name} track.{c}" for c in coords]
-            dim = 6 + len(coords)
-            Mt, Kt, Dt = np.zeros((dim, dim)), np.zeros((dim, dim)), np.zeros((dim, dim))
-            Mt[6, 6], Kt[6, 6], Dt[6, 6] = flexible.lateral_mass, flexible.lateral_stiffness, flexible.lateral_damping
-            if flexible.vertical:
-                Mt[7, 7], Kt[7, 7] = flexible.vertical_mass, flexible.vertical_stiffness
-                Dt[7, 7] = flexible.vertical_damping
             el.track_dofs = len(coords)
-            mbs.AddObject(ObjectGenericODE2(nodeNumbers=[nodes[ws.name], nt], massMatrix=Mt, stiffnessMatrix=Kt,
+        track_nodes += extra
+        if extra:
+            # a generic ODE2 object over (wheelset node, spin, track nodes): the contact forces on all
+            # of them in one user function; its mass matrix holds the spin inertia and the track masses
+            dim = 6 + el.spin_dofs + len(coords)
+            Mt, Kt, Dt = np.zeros((dim, dim)), np.zeros((dim, dim)), np.zeros((dim, dim))
+            if el.spin_dofs:
+                Mt[6, 6] = ws.inertia[1]
+            if coords:
+                k, fl = 6 + el.spin_dofs, flexible
+                Mt[k, k], Kt[k, k], Dt[k, k] = fl.lateral_mass, fl.lateral_stiffness, fl.lateral_damping
+                if flexible.vertical:
+                    Mt[k + 1, k + 1], Kt[k + 1, k + 1] = flexible.vertical_mass, flexible.vertical_stiffness
+                    Dt[k + 1, k + 1] = flexible.vertical_damping
+            mbs.AddObject(ObjectGenericODE2(nodeNumbers=[nodes[ws.name], *extra], massMatrix=Mt, stiffnessMatrix=Kt,
                                             dampingMatrix=Dt, forceUserFunction=el.generic_user_function))
             continue
         mg = mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground, localPosition=list(ws.position)))
@@ -287,6 +311,8 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
     for name, el in elements.items():
         if el.track_dofs:
             el.track_index = names.index(f"{name} track.y")
+        if el.spin_dofs:
+            el.spin_index = names.index(f"{name}.pitch")
     held_set = set(held)
     free_idx = np.array([i for i, nm in enumerate(names) if nm not in held_set], dtype=int)
     model = Model(vehicle, SC, mbs, nodes, tuple(names), free_idx, elements, prog, route=route,

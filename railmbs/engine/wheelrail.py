@@ -190,6 +190,8 @@ class WheelRailElement:
     gravity: float = 9.81
     track_dofs: int = 0  # flexible track: 1 (lateral) or 2 (lateral, vertical) track coordinates
     track_index: int = -1  # ODE2 index of the first track coordinate
+    spin_dofs: int = 0  # 1: the spin perturbation is a coordinate of its own (not the node's pitch)
+    spin_index: int = -1  # ODE2 index of that coordinate
     use_kernel: bool = True  # compiled force kernel where it covers the model (False: Python reference)
 
     def __post_init__(self) -> None:
@@ -536,33 +538,55 @@ class WheelRailElement:
     def wheelset_state(self, q, v, i0: int):
         """(disp, rot, vel, angvel) of the wheelset relative to its (flexible) track from the full
         coordinate and velocity vectors; ``i0`` is the index of the wheelset's x coordinate."""
-        disp, vel = list(q[i0:i0 + 3]), list(v[i0:i0 + 3])
-        if self.track_dofs:
-            k = self.track_index
-            disp[1] -= q[k]
-            vel[1] -= v[k]
-            if self.track_dofs > 1:
-                disp[2] -= q[k + 1]
-                vel[2] -= v[k + 1]
-        return disp, list(q[i0 + 3:i0 + 6]), vel, _angular_velocity(q[i0 + 3:i0 + 6], v[i0 + 3:i0 + 6])
+        extra_q, extra_v = [], []
+        for k in range(self.spin_dofs):
+            extra_q.append(q[self.spin_index + k])
+            extra_v.append(v[self.spin_index + k])
+        for k in range(self.track_dofs):
+            extra_q.append(q[self.track_index + k])
+            extra_v.append(v[self.track_index + k])
+        return self._node_state(list(q[i0:i0 + 6]) + extra_q, list(v[i0:i0 + 6]) + extra_v)[:4]
+
+    def _node_state(self, q, q_t):
+        """(disp, rot, vel, angvel, G, axle) from the coordinates of the wheel-rail object: wheelset
+        node (6), spin (``spin_dofs``), track masses (``track_dofs``)."""
+        ns, nt = self.spin_dofs, self.track_dofs
+        k = 6 + ns
+        disp = (q[0], q[1] - (q[k] if nt else 0.0), q[2] - (q[k + 1] if nt > 1 else 0.0))
+        vel = (q_t[0], q_t[1] - (q_t[k] if nt else 0.0), q_t[2] - (q_t[k + 1] if nt > 1 else 0.0))
+        G = _rxyz_g((q[3], q[4], q[5]))
+        a, b, c = q_t[3], q_t[4], q_t[5]
+        w = [G[0][0] * a + G[0][1] * b + G[0][2] * c, G[1][0] * a + G[1][1] * b + G[1][2] * c,
+             G[2][0] * a + G[2][1] * b + G[2][2] * c]
+        axle = None
+        if ns:  # the spin perturbation turns about the (rolled, yawed) axle
+            cp, sp = math.cos(q[3]), math.sin(q[3])
+            axle = (-math.sin(q[5]) * cp, math.cos(q[5]) * cp, sp)
+            s = q_t[6]
+            w = [w[0] + s * axle[0], w[1] + s * axle[1], w[2] + s * axle[2]]
+        rot = (q[3], q[6] if ns else q[4], q[5])
+        return disp, rot, vel, w, G, axle
 
     def generic_user_function(self, mbs, t, itemNumber, q, q_t):
-        """Exudyn ``ObjectGenericODE2`` force user function over (wheelset node, track node): the
-        contact forces as generalised forces on the wheelset's Rxyz coordinates and their reaction on
-        the track coordinates."""
-        nt = self.track_dofs
-        disp = (q[0], q[1] - q[6], q[2] - (q[7] if nt > 1 else 0.0))
-        vel = (q_t[0], q_t[1] - q_t[6], q_t[2] - (q_t[7] if nt > 1 else 0.0))
-        rot = (q[3], q[4], q[5])
-        G = _rxyz_g(rot)
-        w = [G[i][0] * q_t[3] + G[i][1] * q_t[4] + G[i][2] * q_t[5] for i in range(3)]
+        """Exudyn ``ObjectGenericODE2`` force user function over (wheelset node, spin, track nodes):
+        the contact forces as generalised forces on the wheelset's Rxyz coordinates and its spin,
+        and their reaction on the track coordinates."""
+        if not isinstance(q, list):  # numpy arrays from Exudyn: Python floats are much faster below
+            q, q_t = q.tolist(), q_t.tolist()
+        disp, rot, vel, w, G, axle = self._node_state(q, q_t)
         F, M = self.forces(t, disp, rot, vel, w)
         k = self.free_mask
         out = [F[0] * k[0], F[1] * k[1], F[2] * k[2]]
-        out += [(G[0][j] * M[0] + G[1][j] * M[1] + G[2][j] * M[2]) * k[3 + j] for j in range(3)]
-        out.append(-F[1])
-        if nt > 1:
-            out.append(-F[2])
+        M0, M1, M2 = M
+        out += [(G[0][0] * M0 + G[1][0] * M1 + G[2][0] * M2) * k[3],
+                (G[0][1] * M0 + G[1][1] * M1 + G[2][1] * M2) * k[4],
+                (G[0][2] * M0 + G[1][2] * M1 + G[2][2] * M2) * k[5]]
+        if axle is not None:
+            out.append(M0 * axle[0] + M1 * axle[1] + M2 * axle[2])
+        if self.track_dofs:
+            out.append(-F[1])
+            if self.track_dofs > 1:
+                out.append(-F[2])
         return out
 
     def user_function(self, mbs, t, itemNumber, disp, rot, vel, angvel, *args):
