@@ -47,18 +47,15 @@ def linear_bogie():
     return d, assemble(veh, V)
 
 
-def count_calls(model):
-    """Count the wheel-rail force evaluations of the integrator (``forces``, compiled or Python)."""
-    calls = [0]
-    for el in model.elements.values():
-        orig = el.forces
+class count_calls:  # noqa: N801 - used like a function
+    """Wheel-rail user-function calls by Exudyn since creation: ``count_calls(model)[0]``."""
 
-        def counted(*a, _orig=orig, **k):
-            calls[0] += 1
-            return _orig(*a, **k)
+    def __init__(self, model):
+        self.elements = list(model.elements.values())
+        self.start = sum(el.calls for el in self.elements)
 
-        el.forces = counted
-    return calls
+    def __getitem__(self, i: int) -> int:
+        return sum(el.calls for el in self.elements) - self.start
 
 
 def per_call(fn, n: int = 5000) -> float:

@@ -99,3 +99,34 @@ def test_simulation_with_and_without_kernel_agree(cooperrider):
     assert fast.t[-1] == slow.t[-1] == pytest.approx(0.3)
     assert abs(y1[-1] - y2[-1]) < 1e-8
     assert abs(fast["truck trailing wheelset.yaw"][-1] - slow["truck trailing wheelset.yaw"][-1]) < 1e-8
+
+
+@pytest.mark.parametrize("flexible", [None, "lateral", "both"])
+def test_compiled_generalised_forces_match_the_python_path(cooperrider, flexible):
+    """The wheel-rail object's user function over (wheelset node, spin, track masses): compiled on
+    straight track, against the same function with the Python reference forces."""
+    from railmbs.track import FlexibleTrack
+
+    route = None
+    if flexible is not None:
+        ft = FlexibleTrack(200.0, 4e7, 2e5, *((300.0, 1e8, 5e5) if flexible == "both" else (None, None, None)))
+        route = Route.straight(flexible=ft)
+    m = assemble(cooperrider.truck(table_dy=2e-5), 70.0, route=route)
+    el = next(iter(m.elements.values()))
+    assert el.spin_dofs == 1 and el.track_dofs == {None: 0, "lateral": 1, "both": 2}[flexible]
+    n = 7 + el.track_dofs
+    rng = np.random.default_rng(5)
+    worst = 0.0
+    for disp, rot, vel, angvel in _states(200):
+        q = np.zeros(n)
+        q_t = np.zeros(n)
+        q[:3], q[3], q[5], q[6] = disp, rot[0], rot[2], rot[1]
+        q_t[:3], q_t[3], q_t[5], q_t[6] = vel, angvel[0], angvel[2], angvel[1]
+        q[7:] = rng.normal(0, 2e-4, n - 7)
+        q_t[7:] = rng.normal(0, 1e-2, n - 7)
+        fast = np.asarray(el.generic_user_function(None, 0.0, 0, q, q_t))
+        params, el._kernel_params = el._kernel_params, None
+        slow = np.asarray(el.generic_user_function(None, 0.0, 0, q, q_t))
+        el._kernel_params = params
+        worst = max(worst, float(np.max(np.abs(fast - slow)) / max(np.max(np.abs(slow)), 1.0)))
+    assert worst < 1e-11

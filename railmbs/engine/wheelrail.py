@@ -192,6 +192,7 @@ class WheelRailElement:
     track_index: int = -1  # ODE2 index of the first track coordinate
     spin_dofs: int = 0  # 1: the spin perturbation is a coordinate of its own (not the node's pitch)
     spin_index: int = -1  # ODE2 index of that coordinate
+    calls: int = 0  # user-function calls by Exudyn so far (diagnostics, benchmarks)
     use_kernel: bool = True  # compiled force kernel where it covers the model (False: Python reference)
 
     def __post_init__(self) -> None:
@@ -445,6 +446,12 @@ class WheelRailElement:
             self.out_of_table = True
         return self._vehicle_axes([r[0], r[1], r[2]], [r[3], r[4], r[5]], g, Omega, angvel, frame_rate)
 
+    @property
+    def _mask_array(self) -> np.ndarray:
+        if getattr(self, "_mask_cache", (None,))[0] != self.free_mask:
+            self._mask_cache = (self.free_mask, np.asarray(self.free_mask, dtype=float))
+        return self._mask_cache[1]
+
     def _build_kernel(self) -> None:
         """Parameter vector and table coefficients of the compiled kernel, or None where it does not
         apply (no numba, FASTSIM, conical wheels with a nonlinear law, ``use_kernel=False``)."""
@@ -571,6 +578,16 @@ class WheelRailElement:
         """Exudyn ``ObjectGenericODE2`` force user function over (wheelset node, spin, track nodes):
         the contact forces as generalised forces on the wheelset's Rxyz coordinates and its spin,
         and their reaction on the track coordinates."""
+        self.calls += 1
+        if self.track is None and self._kernel_params is not None:  # straight track: all compiled
+            V = self.speed(t)
+            Omega = V / self.r_centre
+            out, oot = wk.generalised_forces(self._kernel_params, self._kernel_coef, V, Omega, self._Iy,
+                                             self._mask_array, self.spin_dofs, self.track_dofs,
+                                             np.asarray(q, dtype=float), np.asarray(q_t, dtype=float))
+            if oot:
+                self.out_of_table = True
+            return out
         if not isinstance(q, list):  # numpy arrays from Exudyn: Python floats are much faster below
             q, q_t = q.tolist(), q_t.tolist()
         disp, rot, vel, w, G, axle = self._node_state(q, q_t)
@@ -591,6 +608,7 @@ class WheelRailElement:
 
     def user_function(self, mbs, t, itemNumber, disp, rot, vel, angvel, *args):
         """Exudyn ``springForceTorqueUserFunction``: returns minus the force and torque on the wheelset."""
+        self.calls += 1
         F, M = self.forces(t, disp, rot, vel, angvel)
         k = self.free_mask
         # components on held coordinates go to the constraints; they are not applied, because

@@ -262,3 +262,45 @@ def _load_transfer(p, row, npts, pN, prho, pn, pex, pet, pxi, po, load_factor):
         elif nr < 0.0:
             nl, nr = W2 / a11, 0.0
         pN[0], pN[1] = max(nl, 0.0), max(nr, 0.0)
+
+
+@njit(cache=True)
+def generalised_forces(p, coef, V, Omega, Iy, mask, ns, nt, q, q_t):
+    """The wheel-rail object's generalised forces on straight track (what
+    ``WheelRailElement.generic_user_function`` returns): q, q_t are the coordinates of (wheelset Rxyz
+    node (6), spin (``ns``), track masses (``nt``)); mask (6) zeroes the held node coordinates; Iy (kg
+    m^2) gives the nominal spin's gyroscopic couple. Returns (array of generalised forces, out_of_table)."""
+    k = 6 + ns
+    y = q[1] - (q[k] if nt > 0 else 0.0)
+    z = q[2] - (q[k + 1] if nt > 1 else 0.0)
+    vy = q_t[1] - (q_t[k] if nt > 0 else 0.0)
+    vz = q_t[2] - (q_t[k + 1] if nt > 1 else 0.0)
+    sa, ca, sb, cb = math.sin(q[3]), math.cos(q[3]), math.sin(q[4]), math.cos(q[4])
+    g00, g01, g02 = 1.0, 0.0, sb
+    g10, g11, g12 = 0.0, ca, -sa * cb
+    g20, g21, g22 = 0.0, sa, ca * cb
+    w0 = g00 * q_t[3] + g01 * q_t[4] + g02 * q_t[5]
+    w1 = g10 * q_t[3] + g11 * q_t[4] + g12 * q_t[5]
+    w2 = g20 * q_t[3] + g21 * q_t[4] + g22 * q_t[5]
+    a0 = a1 = a2 = 0.0
+    if ns > 0:
+        a0, a1, a2 = -math.sin(q[5]) * ca, math.cos(q[5]) * ca, sa
+        w0 += q_t[6] * a0
+        w1 += q_t[6] * a1
+        w2 += q_t[6] * a2
+    F0, F1, F2, M0, M1, M2, oot = contact_forces(p, coef, V, Omega, 0.0, 1.0, y, z, q[3], q[5], q_t[0], vy, vz,
+                                                 w0, w1, w2)
+    M0 += Iy * Omega * w2  # gyroscopic couple of the nominal spin
+    M2 -= Iy * Omega * w0
+    out = np.empty(k + nt)
+    out[0], out[1], out[2] = F0 * mask[0], F1 * mask[1], F2 * mask[2]
+    out[3] = (g00 * M0 + g10 * M1 + g20 * M2) * mask[3]
+    out[4] = (g01 * M0 + g11 * M1 + g21 * M2) * mask[4]
+    out[5] = (g02 * M0 + g12 * M1 + g22 * M2) * mask[5]
+    if ns > 0:
+        out[6] = M0 * a0 + M1 * a1 + M2 * a2
+    if nt > 0:
+        out[k] = -F1
+    if nt > 1:
+        out[k + 1] = -F2
+    return out, oot
