@@ -42,10 +42,9 @@ def hopf(wheelset_model):
 
 
 def test_hunting_in_flange_contact_above_the_linear_critical_speed(wheelset_model, hopf):
-    """At 1.1 times the linear critical speed 0.5 mm grow into a sustained, bounded flange-contact
-    motion. It is not strictly periodic: the peak displacement of the 0.6 s windows of the second
-    half varies between 6.33 and 6.74 mm (measured), the flank taking the wheelset a little further
-    in some cycles than in others."""
+    """At 1.1 times the linear critical speed 0.5 mm grow into a sustained flange-contact cycle
+    (measured: peaks of the last five 0.6 s windows 6.32-6.34 mm; before the spin became a
+    coordinate of its own they varied irregularly between 6.33 and 6.74 mm)."""
     print(f"restrained S1002 wheelset: linear critical speed {hopf:.2f} m/s")
     tr = simulate(wheelset_model, 6.0, wheelset_model.disturbed_state(ws__y=5e-4), speed=1.1 * hopf,
                   output_step=0.002)
@@ -55,6 +54,7 @@ def test_hunting_in_flange_contact_above_the_linear_critical_speed(wheelset_mode
     print("amplitude in the last five windows (mm):", np.round(np.array(windows) * 1e3, 3))
     assert min(windows) > 6.3e-3  # grown from 0.5 mm into flange contact (from 6.3 mm) in every window
     assert max(windows) < 7.5e-3  # and held there by the flange, far from climbing it
+    assert max(windows) / min(windows) < 1.05  # and steady: a limit cycle
     c = tr.contact["ws"]
     assert c["angle_left"].max() > 1.0  # the flange (70 deg flank) is reached
     # quasi-static normal forces: the two wheels carry twice the static load together ...

@@ -77,8 +77,9 @@ def test_bad_solver_settings_are_refused():
 
 def test_implicit_solver_on_an_established_flange_contact_cycle(cooperrider):
     """Cooperrider S1002 wheelset (quasi-static contact) on its 6.3 mm flange cycle at 126.6 m/s: the
-    implicit solver's amplitude converges with the step, to within 2 % of DOPRI5's. (Measured: 6.338 mm
-    at 5e-5 s and 6.341 mm at 1e-4 s against DOPRI5's 6.389 mm at rtol 1e-6 and 6.398 mm at 1e-8.)"""
+    implicit solver's amplitude converges with the step, to within 0.5 % of DOPRI5's. (Measured:
+    6.3508 mm at 1e-4 s, 6.3654 mm at 2e-4 s, DOPRI5 6.3503 mm. With the spin as the Rxyz node's
+    middle angle the two solvers differed by 0.75 %: 6.341 against 6.389 mm.)"""
     from railmbs.stability import disturbed_everywhere
 
     m = assemble(cooperrider.wheelset(), 126.61)
@@ -92,5 +93,5 @@ def test_implicit_solver_on_an_established_flange_contact_cycle(cooperrider):
     print(f"flange cycle: DOPRI5 {ref_amp * 1e3:.4f} mm, implicit 1e-4 s {fine * 1e3:.4f} mm, "
           f"2e-4 s {coarse * 1e3:.4f} mm")
     assert ref_amp > 5e-3  # on the flange
-    assert abs(fine / ref_amp - 1) < 0.02
+    assert abs(fine / ref_amp - 1) < 0.005
     assert abs(fine - coarse) < 0.01 * fine

@@ -144,18 +144,16 @@ def test_classify_distinguishes_decay_growth_and_limit_cycles():
 
 
 @pytest.mark.slow
-def test_sweep_does_not_undercut_continuation(s1002_wheelset, wheelset_linear, wheelset_continuation):
-    """Below about 85 m/s the S1002 wheelset's motions are slow: from 4.5 mm at 45-55 m/s the
-    oscillation drops to 0.4-0.9 mm within 3 s, then grows again over tens of seconds (0.40 -> 1.0 mm
-    in 27 s at 45 m/s; at 50 and 55 m/s it jumps onto the flange and back). With 3 s runs the two
-    methods therefore classify transients, and differ by more than their resolution (measured:
-    continuation 39.92, sweep 42.42 m/s). What must hold: the sweep, which restarts from 4.5 mm at
-    every speed, does not find hunting below the speed down to which the continuation carries it."""
+def test_sweep_agrees_with_continuation(s1002_wheelset, wheelset_linear, wheelset_continuation):
+    """Measured: both 42.42 m/s. The sweep restarts from 4.5 mm at every speed, so it can never find
+    hunting below the speed down to which the continuation carries the motion; near v_n the motion
+    decays slowly, so allow one step of the resolution more than the brackets' width."""
     res = nonlinear_critical_speed(s1002_wheelset, "sweep", v_linear=wheelset_linear.v_linear, options=OPT)
     v_c = wheelset_continuation.v_nonlinear
     print(f"sweep v_n {res.v_nonlinear:.2f} m/s vs continuation {v_c:.2f} m/s")
     assert res.status == "converged"
     assert res.v_nonlinear >= v_c - OPT.resolution
+    assert res.v_nonlinear == pytest.approx(v_c, abs=2 * OPT.resolution)
 
 
 @pytest.mark.slow
@@ -215,7 +213,8 @@ def test_acceptance_speed_is_the_minimum_over_friction(cooperrider):
     assert res.v_acceptance == pytest.approx(min(vns))
     assert res.worst["mu"] in (0.15, 0.3)
     v015 = next(r.v_nonlinear for p, r in res.cases if p["mu"] == 0.15)
-    assert 20.0 < v015 < 0.5 * res.cases[0][1].v_linear  # far below the linear speed, as the standalone run
+    # far below the linear speed (106.8 m/s), as the standalone continuation (42.42 m/s measured)
+    assert 20.0 < v015 < 0.5 * res.cases[0][1].v_linear
 
 
 @pytest.fixture(scope="module")
