@@ -255,6 +255,9 @@ def test_continuation_sweep_and_ramping_agree_on_the_flanged_wickens_wheelset(fl
     assert abs(v["ramping"] - v["continuation"]) <= 2 * opt.resolution
     r = res["ramping"]
     died = [vd for vd, st in zip(r.speeds, r.states, strict=True) if st.startswith("ramp")]
+    # every ramp lags: the death speeds bound v_n from below, the slowest ramp most tightly
+    assert r.run["ramp_lower_bound_m_s"] == pytest.approx(max(died)) and max(died) <= v_c
+    assert "unreliable" not in r.message
     ramps = list(zip(opt.ramp_rates, died, strict=True))
     _, _, p = extrapolate_ramp(ramps)
     print(f"ramp lag exponent {p:.2f}")

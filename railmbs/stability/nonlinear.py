@@ -407,8 +407,14 @@ def _ramping(r: _Runner, v_start: float) -> None:
     r.res.status = "converged"
     died = ", ".join(f"{v:.2f} m/s ({a} m/s^2)" for a, v in found)
     law = "linear in the rate" if len(found) == 2 else f"lag = {k:.3g} |a|^{p:.2f}"
+    # a ramp only delays the death of the motion, so every death speed is a lower bound on v_n
+    bound = max(v for _, v in found)
+    r.res.run["ramp_lower_bound_m_s"] = float(bound)
     r.res.message = (f"oscillation died at {died}; extrapolated to zero rate ({law}): {v0:.2f} m/s "
-                     f"(resolution: the spread of the rates)")
+                     f"(resolution: the spread of the rates); lower bound from the ramps: {bound:.2f} m/s")
+    by_rate = [v for _, v in sorted(found, key=lambda f: abs(f[0]))]
+    if any(v_slow < v_fast for v_slow, v_fast in zip(by_rate, by_rate[1:], strict=False)):
+        r.res.message += "; a slower ramp died at a lower speed than a faster one: the extrapolation is unreliable"
 
 
 def extrapolate_ramp(found: list[tuple[float, float]]) -> tuple[float, float, float]:
