@@ -99,11 +99,6 @@ def _rxyz_g(rot) -> tuple:
     return ((1.0, 0.0, sb), (0.0, ca, -sa * cb), (0.0, sa, ca * cb))
 
 
-def _angular_velocity(rot, rates) -> list:
-    G = _rxyz_g(rot)
-    return [G[i][0] * rates[0] + G[i][1] * rates[1] + G[i][2] * rates[2] for i in range(3)]
-
-
 def _to_frame(v, psi: float, phi: float) -> list:
     """Vector in the local track axes (rolled by phi, yawed by psi relative to the vehicle frame)
     expressed in the vehicle frame."""
@@ -193,7 +188,6 @@ class WheelRailElement:
     spin_dofs: int = 0  # 1: the spin perturbation is a coordinate of its own (not the node's pitch)
     spin_index: int = -1  # ODE2 index of that coordinate
     calls: int = 0  # user-function calls by Exudyn so far (diagnostics, benchmarks)
-    use_kernel: bool = True  # compiled force kernel where it covers the model (False: Python reference)
 
     def __post_init__(self) -> None:
         ws = self.wheelset
@@ -454,13 +448,13 @@ class WheelRailElement:
 
     def _build_kernel(self) -> None:
         """Parameter vector and table coefficients of the compiled kernel, or None where it does not
-        apply (no numba, FASTSIM, conical wheels with a nonlinear law, ``use_kernel=False``)."""
+        apply (no numba, FASTSIM, conical wheels with a nonlinear law)."""
         self._kernel_params = None
         self._kernel_coef = np.zeros((0, 4, 0))
         table = isinstance(self.contact, TableContact)
         linear = isinstance(self.creep, LinearCreep)
         law = None if linear else ALIASES.get(self.creep.law.lower().replace("-", "_"), self.creep.law.lower())
-        if not (wk.HAVE_NUMBA and self.use_kernel) or (not linear and law not in wk.LAW_CODES):
+        if not wk.HAVE_NUMBA or (not linear and law not in wk.LAW_CODES):
             return
         if not table and not (isinstance(self.contact, ConicalContact) and linear):
             return
