@@ -47,15 +47,11 @@ def linear_bogie():
     return d, assemble(veh, V)
 
 
-class count_calls:  # noqa: N801 - used like a function
-    """Wheel-rail user-function calls by Exudyn since creation: ``count_calls(model)[0]``."""
-
-    def __init__(self, model):
-        self.elements = list(model.elements.values())
-        self.start = sum(el.calls for el in self.elements)
-
-    def __getitem__(self, i: int) -> int:
-        return sum(el.calls for el in self.elements) - self.start
+def count_calls(model):
+    """A function giving the wheel-rail user-function calls by Exudyn since this call."""
+    elements = list(model.elements.values())
+    start = sum(el.calls for el in elements)
+    return lambda: sum(el.calls for el in elements) - start
 
 
 def per_call(fn, n: int = 5000) -> float:
@@ -115,7 +111,7 @@ def main() -> None:
     amp = 0.5 * np.ptp(trl["frame wheelset 1.y"][trl.t >= T_END - 1.0])
     print(f"lateral Cooperrider truck (S1002/UIC60, SHE, quasi-static) hunting at {V} m/s ({amp * 1e3:.2f} mm), "
           f"{T_END} s, rtol 1e-6:")
-    print(f"  Exudyn DOPRI5: {T_END / t_exu:8.2f} sim-s/wall-s ({trl.status}, {calls[0]} wheel-rail calls)")
+    print(f"  Exudyn DOPRI5: {T_END / t_exu:8.2f} sim-s/wall-s ({trl.status}, {calls()} wheel-rail calls)")
     print(f"  scipy RK45 on the numpy reference: {T_END / t_sp:8.2f} sim-s/wall-s ({sol.nfev} RHS evaluations)")
     print(f"  ratio Exudyn / scipy: {t_sp / t_exu:.2f}")
     for normal in ("elastic", "kinematic"):
@@ -125,7 +121,7 @@ def main() -> None:
         t0 = time.perf_counter()
         trt = simulate(mt, 1.0, x0, speed=V, rtol=1e-6, atol=1e-8, output_step=0.01)
         wall = time.perf_counter() - t0
-        n_calls = calls[0]
+        n_calls = calls()
         # cost of one wheel-rail call, measured on its own: the user function Exudyn calls (compiled
         # kernel inside), and the Python reference implementation of the same forces
         el = next(iter(mt.elements.values()))
@@ -144,14 +140,14 @@ def main() -> None:
               f"({n_calls * t_py:.2f} s)")
         y_ref = trt["truck leading wheelset.y"]
         for h in (2.5e-4, 5e-4):
-            c0 = calls[0]
+            c0 = calls()
             t0 = time.perf_counter()
             tri = simulate(mt, 1.0, x0, speed=V, solver="implicit", max_step=h, output_step=0.01)
             w_i = time.perf_counter() - t0
             y = tri["truck leading wheelset.y"]
             env = 0.5 * np.ptp(y[tri.t >= 0.5]) / (0.5 * np.ptp(y_ref[trt.t >= 0.5])) - 1
             print(f"  implicit h = {h * 1e3:g} ms: {1.0 / w_i:.2f} sim-s/wall-s ({wall / w_i:.1f}x DOPRI5), "
-                  f"{calls[0] - c0} wheel-rail calls, envelope over 0.5-1 s {env:+.2%} of DOPRI5")
+                  f"{calls() - c0} wheel-rail calls, envelope over 0.5-1 s {env:+.2%} of DOPRI5")
 
 
 if __name__ == "__main__":

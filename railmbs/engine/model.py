@@ -174,13 +174,18 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
 
     nodes, bodies, names = {}, {}, []
     spinning = {b.name for b in vehicle.bodies if isinstance(b, Wheelset) and "pitch" in b.free}
+
+    def node_coordinate(body: str, c: str) -> str:
+        """Name of a body node's coordinate (a spinning wheelset's node pitch is the held axle pitch)."""
+        return f"{body}.{AXLE_PITCH if c == 'pitch' and body in spinning else c}"
+
     for b in vehicle.bodies:
         n = mbs.AddNode(NodeRigidBodyRxyz(referenceCoordinates=list(b.position) + [0.0, 0.0, 0.0]))
         o = mbs.AddObject(ObjectRigidBody(mass=b.mass, inertia=list(b.inertia) + [0.0, 0.0, 0.0], nodeNumber=n))
         nodes[b.name], bodies[b.name] = n, o
         # a free wheelset spin is its own coordinate (added with the wheel-rail element); the node's
         # middle Rxyz angle stays 0, so the accumulating spin angle never tilts the node's yaw axis
-        names += [f"{b.name}.{AXLE_PITCH if c == 'pitch' and b.name in spinning else c}" for c in COORDINATES]
+        names += [node_coordinate(b.name, c) for c in COORDINATES]
         if curved:  # gravity in the canted frame, centrifugal and yaw-acceleration loads
             force, torque = frame_loads(sampler(b.position[0]), prog, b.mass, b.inertia[2], vehicle.gravity)
             mbs.AddLoad(LoadForceVector(markerNumber=mbs.AddMarker(MarkerBodyPosition(bodyNumber=o)),
@@ -202,7 +207,7 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
             if c not in free:
                 m = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nodes[b.name], coordinate=k))
                 mbs.AddObject(CoordinateConstraint(markerNumbers=[gmarker, m]))
-                held.append(f"{b.name}.{AXLE_PITCH if c == 'pitch' and b.name in spinning else c}")
+                held.append(node_coordinate(b.name, c))
 
     def position_marker(body: str, point):
         if body == GROUND:
@@ -253,8 +258,7 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
     track_nodes = []
     for ws in vehicle.wheelsets:
         el = WheelRailElement(ws, vehicle.contact, vehicle.creep, vehicle.normal, vehicle.static_wheel_load, prog)
-        el.free_mask = tuple(0.0 if f"{ws.name}.{c}" in held or (c == "pitch" and ws.name in spinning) else 1.0
-                             for c in COORDINATES)
+        el.free_mask = tuple(0.0 if node_coordinate(ws.name, c) in held else 1.0 for c in COORDINATES)
         el.gravity = vehicle.gravity
         if curved:
             el.track = sampler(ws.position[0])
@@ -285,9 +289,9 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
             if coords:
                 k, fl = 6 + el.spin_dofs, flexible
                 Mt[k, k], Kt[k, k], Dt[k, k] = fl.lateral_mass, fl.lateral_stiffness, fl.lateral_damping
-                if flexible.vertical:
-                    Mt[k + 1, k + 1], Kt[k + 1, k + 1] = flexible.vertical_mass, flexible.vertical_stiffness
-                    Dt[k + 1, k + 1] = flexible.vertical_damping
+                if fl.vertical:
+                    Mt[k + 1, k + 1], Kt[k + 1, k + 1], Dt[k + 1, k + 1] = (fl.vertical_mass, fl.vertical_stiffness,
+                                                                           fl.vertical_damping)
             mbs.AddObject(ObjectGenericODE2(nodeNumbers=[nodes[ws.name], *extra], massMatrix=Mt, stiffnessMatrix=Kt,
                                             dampingMatrix=Dt, forceUserFunction=el.generic_user_function))
             continue

@@ -295,7 +295,7 @@ def simulate(model: Model, t_end: float, state: np.ndarray | None = None, speed:
     status, message = "completed", f"integrated {t_end:g} s"
     # Exudyn prints a performance warning on every run whose user functions allocate memory (all
     # Python user functions do); the outcome of a run is reported through status and message instead
-    exu.config.printToConsole = False
+    print_to_console, exu.config.printToConsole = exu.config.printToConsole, False
     try:
         if solver == "dopri5":
             # the accelerations at the end of each step are not used (sensors record q and q_t): one
@@ -315,7 +315,7 @@ def simulate(model: Model, t_end: float, state: np.ndarray | None = None, speed:
     except Exception as exc:  # noqa: BLE001 - report, never crash
         status, message = "failed", f"solver failed: {exc}"
     finally:
-        exu.config.printToConsole = True
+        exu.config.printToConsole = print_to_console
         model.mbs.SetPreStepUserFunction(0)
     if derailed:
         status = "derailed"

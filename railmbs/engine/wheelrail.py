@@ -274,13 +274,14 @@ class WheelRailElement:
         return row, dz, dphi
 
     # --- contact points ---------------------------------------------------------------------------
-    def _points(self, y: float, z: float, phi: float, yd: float, zd: float, phid: float):
-        """Active contact points: (wheel index 0/1, rho, delta, N or None, row, column offset)."""
+    def _points(self, y: float, z: float, phi: float, yd: float, zd: float, phid: float, table_row=None):
+        """Active contact points: (wheel index 0/1, rho, delta, N or None, row, column offset).
+        ``table_row``: :meth:`_row` at y if the caller has it already."""
         if isinstance(self.contact, ConicalContact):
             lam, l0, r0 = self.contact.conicity, self.contact.l0, self.wheelset.r0
             return [(0, (0.0, l0, -(r0 + lam * y)), 0.0, None, None, 0),
                     (1, (0.0, -l0, -(r0 - lam * y)), 0.0, None, None, 0)]
-        row, dz_dy, dphi_dy = self._row(y)
+        row, dz_dy, dphi_dy = table_row if table_row is not None else self._row(y)
         z_r, phi_r = row[0], row[1]
         out = []
         for w, (side, sgn) in enumerate((("left", 1.0), ("right", -1.0))):
@@ -320,6 +321,7 @@ class WheelRailElement:
         y, z = disp[1], disp[2]
         phi, psi = rot[0], rot[2]
         body_angvel = angvel  # of the coordinates: the gyroscopic couple below
+        table_row = None
         if self.normal == "kinematic" and isinstance(self.contact, TableContact):
             # quasi-static contact: the contact points move as those of a wheelset in rigid contact, at
             # the table's height and roll for its lateral displacement (the held z and roll coordinates
@@ -327,9 +329,8 @@ class WheelRailElement:
             # the axle in track axes, and the rolling-radius difference acts through the rolled spin axis.
             # Like the roll inertia, the gyroscopic couple of this geometric roll is left out: at the
             # flange (d phi_r / dy up to 10 rad/m) it would act as an impulsive yaw moment.
-            flag = self.out_of_table
-            row, dz_dy, dphi_dy = self._row(y)
-            self.out_of_table = flag or self.out_of_table
+            table_row = self._row(y)
+            row, dz_dy, dphi_dy = table_row
             z, phi = row[0], row[1]
             vel = (vel[0], vel[1], dz_dy * vel[1])
             angvel = (dphi_dy * vel[1], angvel[1], angvel[2])
@@ -346,7 +347,7 @@ class WheelRailElement:
             best = [None, None]
         pts = []
         row = None
-        for wheel, rho, delta, N, row, o in self._points(y, z, phi, vel[1], vel[2], angvel[0]):
+        for wheel, rho, delta, N, row, o in self._points(y, z, phi, vel[1], vel[2], angvel[0], table_row):
             sgn = 1.0 if wheel == 0 else -1.0
             sd, cd = math.sin(delta), math.cos(delta)
             n = (0.0, -sgn * sd, cd)
