@@ -1,0 +1,118 @@
+"""The flow map of an assembled model: x(t_end) from x(0) at constant speed, lean enough for shooting.
+
+:func:`simulate` records every body and evaluates the contact history at every output time; the
+periodic-orbit solver needs hundreds of runs over one period in which only the end state (and,
+once per orbit, one coordinate's history) matters. :func:`flow` integrates with a *fixed* number of
+steps over exactly ``t_end``, so the end state is a smooth function of the start state, the
+duration and the speed (an adaptive step-size control is not, and finite differences of it are
+noise), and reads the end state straight from Exudyn.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import exudyn as exu
+import numpy as np
+
+from .model import Model
+from .solve import IMPLICIT_SPECTRAL_RADIUS, _sensor_history, _set_state, _settings
+
+FLOW_SOLVERS = ("rk4", "implicit")
+
+
+@dataclass
+class FlowResult:
+    """End state of :func:`flow` (``state``: coordinates then velocities, SI), ``status``
+    (``completed``, ``derailed``, ``failed``) and ``message``; with ``record``: the output times
+    ``t`` (s), the coordinates ``q`` and velocities ``v`` (rows per output time)."""
+
+    state: np.ndarray
+    status: str
+    message: str
+    t: np.ndarray | None = None
+    q: np.ndarray | None = None
+    v: np.ndarray | None = None
+
+
+def flow(model: Model, state: np.ndarray, t_end: float, speed: float, steps: int, solver: str = "rk4",
+         newton_tol: float = 1e-10, record: int = 0) -> FlowResult:
+    """Integrate ``model`` from ``state`` over ``t_end`` (s) at constant ``speed`` (m/s) in ``steps``
+    equal steps.
+
+    ``solver="rk4"``: Exudyn's classical Runge-Kutta RK44 (explicit; the step must stay below the
+    stability limit of the stiffest mode, about 2.8 / |lambda|: elastic Hertz contact and spin creep
+    allow 5e-4 s on the Cooperrider truck). Exudyn's DOPRI5 cannot serve here: with
+    ``automaticStepSize=False`` it still adapts its step (measured: about 50 right-hand sides per
+    0.001 s whatever the step count). ``"implicit"``: generalized-alpha (spectral radius 0.9, as
+    :func:`simulate`) with full Newton iterations to the relative/absolute tolerance ``newton_tol``
+    (tight, so the end state does not depend on how many iterations a step took; about 3 times
+    slower than RK44 at the same step on the truck). ``record``: number of output intervals over the run at which all coordinates are kept
+    (0: none, the end state only). A wheelset leaving its contact table ends the run as ``derailed``.
+    """
+    if not (t_end > 0 and np.isfinite(t_end)):
+        raise ValueError(f"t_end must be positive (s), got {t_end}")
+    if steps < 1:
+        raise ValueError(f"steps must be at least 1, got {steps}")
+    if solver not in FLOW_SOLVERS:
+        raise ValueError(f"solver must be one of {FLOW_SOLVERS}, got {solver!r}")
+    model.set_speed(speed, 0.0, 0.0)
+    x0 = np.asarray(state, float)
+    n = model.n_coordinates
+    if x0.shape != (2 * n,):
+        raise ValueError(f"state must have {2 * n} entries (coordinates and velocities), got {x0.shape}")
+    for el in model.elements.values():
+        el.out_of_table = False
+    _set_state(model, x0)
+    ss = _settings(model)
+    ti = ss.timeIntegration
+    ti.startTime, ti.endTime = 0.0, float(t_end)
+    ti.numberOfSteps = int(steps)
+    ti.automaticStepSize = False
+    ss.solution.sensors.writePeriod = float(t_end) / record if record else 2.0 * float(t_end)
+    limits = [(model.index(f"{name}.y"), el.y_range, el) for name, el in model.elements.items() if el.y_range]
+    derailed = []
+
+    def prestep(mbs, t):
+        q = mbs.systemData.GetODE2Coordinates()
+        for i, (lo, hi), el in limits:
+            if not lo <= el.relative_y(t, q[i], q[el.track_index] if el.track_dofs else 0.0) <= hi:
+                derailed.append(t)
+                return False
+        return True
+
+    if limits:
+        model.mbs.SetPreStepUserFunction(prestep)
+    status, message = "completed", f"integrated {t_end:g} s in {steps} steps"
+    print_to_console, exu.config.printToConsole = exu.config.printToConsole, False
+    try:
+        if solver == "rk4":
+            ti.explicit.computeEndOfStepAccelerations = False
+            ok = exu.SolveDynamic(model.mbs, ss, solverType=exu.DynamicSolverType.RK44, updateInitialValues=False)
+        else:
+            ti.generalizedAlpha.spectralRadius = IMPLICIT_SPECTRAL_RADIUS
+            ti.newton.relativeTolerance = newton_tol
+            ti.newton.absoluteTolerance = newton_tol
+            ti.newton.useModifiedNewton = False
+            ok = exu.SolveDynamic(model.mbs, ss, solverType=exu.DynamicSolverType.GeneralizedAlpha,
+                                  updateInitialValues=False)
+        if not ok and not derailed:
+            status, message = "failed", f"Exudyn's {solver} integration did not complete (Newton failure)"
+    except Exception as exc:  # noqa: BLE001 - report, never crash
+        status, message = "failed", f"integration failed: {exc}"
+    finally:
+        exu.config.printToConsole = print_to_console
+        if limits:
+            model.mbs.SetPreStepUserFunction(0)
+    if derailed:
+        status = "derailed"
+        message = f"a wheelset left its contact table at t = {derailed[0]:.4f} s"
+    sd = model.mbs.systemData
+    end = np.concatenate([np.asarray(sd.GetODE2Coordinates()), np.asarray(sd.GetODE2Coordinates_t())])
+    out = FlowResult(end, status, message)
+    if record:
+        t, q, v = _sensor_history(model)
+        if t.size == 0 or t[0] > 0:
+            t, q, v = np.concatenate([[0.0], t]), np.vstack([x0[:n], q]), np.vstack([x0[n:], v])
+        out.t, out.q, out.v = t, q, v
+    return out

@@ -1,0 +1,524 @@
+"""v_n from the periodic solutions themselves: pseudo-arclength continuation of hunting orbits in V.
+
+Branches of periodic orbits (:mod:`railmbs.stability.shooting`) are followed in the speed by
+pseudo-arclength continuation (predictor along the tangent, Newton-Broyden corrector on the
+hyperplane normal to it), so they pass turning points (folds) onto their unstable parts. Along a
+branch, between consecutive orbits:
+
+* a **fold** (saddle-node of cycles) is where the speed component of the tangent changes sign; it is
+  located by solving orbits at fixed section values of the observed coordinate (a regular parameter
+  through the fold) and fitting V as a parabola in it, until the vertex moves by less than
+  ``fold_tol``; the located orbit is evaluated, so a fold carries its period, amplitude and
+  multipliers (one of them real, near +1);
+* a change in the number of unstable Floquet multipliers is classified by the multiplier that
+  crossed the unit circle: real positive without a fold (branch point), real negative
+  (**period-doubling**), complex pair (**Neimark-Sacker**), and located by interpolating its
+  modulus linearly.
+
+Branches are seeded from runs at several speeds and disturbances (the sweep's start states): the
+end of a run that keeps oscillating gives a state on the section and a period, and Newton's method
+at fixed speed turns it into an orbit; seeds whose orbit lies on a branch already found are
+skipped. A branch is followed downwards in speed from its seed, then upwards, until it leaves the
+speed range, shrinks to the stationary solution (a Hopf point), or the corrector fails even at the
+smallest step (the branch's status says which).
+
+v_n is the lowest speed on any stable part of any branch found: a fold, or the end of the stable part
+at a Hopf point (supercritical branch). A stable part that ends at a period-doubling or
+Neimark-Sacker point, at a failed solve or at an unreliable orbit (forward and backward differences
+disagree: grazing or a contact jump) gives no speed of its own; the result's status says so
+(``unreliable``) instead of reporting a number.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..engine import Model
+from ..engine.flow import flow
+from .shooting import OrbitPoint, OrbitProblem, ShootingOptions, SolveError, section_crossings
+
+FOLD_TANGENT = 1e-3  # |dV/ds| (scaled) one side of a fold must exceed
+
+
+@dataclass(frozen=True)
+class OrbitOptions:
+    """Options of the orbit method, with their units.
+
+    shooting: :class:`ShootingOptions`; ds: initial arclength step (scaled unknowns: coordinates in
+    ``length_scale``, speed in ``speed_scale``); ds_min, ds_max: its bounds; max_dv: m/s, the largest
+    speed change per step; max_points: orbits per branch direction; v_min, v_max: m/s, the speed range
+    (``None``: set by the caller); min_amplitude: m, a branch whose amplitude falls below it has reached
+    the stationary solution; fold_tol: m/s, fold location tolerance; seed_speeds: m/s, speeds of the
+    seeding runs; seed_amplitudes: m, lateral disturbances of every body at which they start;
+    seed_time: s, length of a seeding run; decay_threshold: m, a seeding run whose last period
+    oscillates less gives no seed.
+    """
+
+    shooting: ShootingOptions = field(default_factory=ShootingOptions)
+    ds: float = 0.3
+    ds_min: float = 0.01
+    ds_max: float = 1.5
+    max_dv: float = 3.0
+    max_points: int = 60
+    v_min: float | None = None
+    v_max: float | None = None
+    min_amplitude: float = 5e-5
+    fold_tol: float = 1e-3
+    seed_speeds: tuple[float, ...] = ()
+    seed_amplitudes: tuple[float, ...] = (4.5e-3,)
+    seed_time: float = 4.0
+    decay_threshold: float = 1e-4
+
+    def __post_init__(self) -> None:
+        if not 0 < self.ds_min <= self.ds <= self.ds_max:
+            raise ValueError(f"need 0 < ds_min <= ds <= ds_max, got {self.ds_min}, {self.ds}, {self.ds_max}")
+        if self.max_dv <= 0:
+            raise ValueError(f"max_dv must be positive (m/s), got {self.max_dv}")
+        if self.seed_time <= 0:
+            raise ValueError(f"seed_time must be positive (s), got {self.seed_time}")
+        if any(v <= 0 for v in self.seed_speeds):
+            raise ValueError(f"seed_speeds must be positive (m/s), got {self.seed_speeds}")
+        if self.min_amplitude <= 0 or self.fold_tol <= 0:
+            raise ValueError("min_amplitude (m) and fold_tol (m/s) must be positive")
+
+
+@dataclass
+class Bifurcation:
+    """A bifurcation of periodic orbits on a branch: ``kind`` (``fold``, ``period-doubling``,
+    ``neimark-sacker``, ``branch-point``), ``speed`` (m/s), ``period`` (s), ``amplitude`` (m),
+    ``multipliers`` (nontrivial, largest first), ``index``: it lies between the branch's orbits
+    index and index + 1; ``located``: ``newton`` (solved) or ``interpolated``; ``reliable``."""
+
+    kind: str
+    speed: float
+    period: float
+    amplitude: float
+    multipliers: np.ndarray
+    index: int
+    located: str
+    reliable: bool = True
+
+    def summary(self) -> dict:
+        return {"kind": self.kind, "speed_m_s": float(self.speed), "period_s": float(self.period),
+                "amplitude_m": float(self.amplitude), "located": self.located, "reliable": bool(self.reliable),
+                "multipliers": [[float(m.real), float(m.imag)] for m in np.asarray(self.multipliers)[:4]]}
+
+
+@dataclass
+class Branch:
+    """A branch of periodic orbits, ordered along the arclength; ``seed`` says where it came from;
+    ``status``/``message`` say how each end was reached (``ends``: the stop reasons, low end first)."""
+
+    name: str
+    seed: str
+    points: list = field(default_factory=list)
+    bifurcations: list = field(default_factory=list)
+    ends: tuple = ("", "")
+    status: str = "converged"
+    message: str = ""
+
+    @property
+    def speeds(self) -> np.ndarray:
+        return np.array([p.speed for p in self.points])
+
+    @property
+    def amplitudes(self) -> np.ndarray:
+        return np.array([p.amplitude for p in self.points])
+
+    @property
+    def stable(self) -> np.ndarray:
+        return np.array([p.stable for p in self.points], bool)
+
+    def folds(self) -> list:
+        return [b for b in self.bifurcations if b.kind == "fold"]
+
+    def segments(self) -> list[tuple[bool, int, int]]:
+        """(stable, first index, last index) of the runs of equal stability along the branch."""
+        out, st = [], self.stable
+        if not st.size:
+            return out
+        k0 = 0
+        for k in range(1, st.size + 1):
+            if k == st.size or st[k] != st[k0]:
+                out.append((bool(st[k0]), k0, k - 1))
+                k0 = k
+        return out
+
+    def summary(self) -> dict:
+        return {"name": self.name, "seed": self.seed, "status": self.status, "message": self.message,
+                "ends": list(self.ends), "orbits": [p.summary() for p in self.points],
+                "bifurcations": [b.summary() for b in self.bifurcations],
+                "segments": [{"stable": s, "v_from_m_s": float(self.points[a].speed),
+                              "v_to_m_s": float(self.points[b].speed)} for s, a, b in self.segments()]}
+
+
+# --- seeding ----------------------------------------------------------------------------------------
+def seed_from_run(prob: OrbitProblem, V: float, x0: np.ndarray, t_run: float, threshold: float):
+    """Run ``t_run`` (s) at speed V from the full state ``x0``; returns (z, T, amplitude m) on the
+    section at the last maximum of the observed coordinate, or a reason string when the motion
+    died out, did not oscillate through the section twice, or the run did not complete."""
+    m = prob.model
+    out = max(1e-3, prob.opt.step)
+    res = flow(m, x0, t_run, V, prob.steps(t_run), prob.opt.solver, record=int(round(t_run / out)))
+    prob.runs += 1
+    prob.simulated += t_run
+    if res.status != "completed":
+        return f"seeding run at {V:.2f} m/s ended {res.status}: {res.message}"
+    i = m.index(prob.observe)
+    y, yd, t = res.q[:, i], res.v[:, i], res.t
+    k = section_crossings(t, yd)
+    if k.size < 3:
+        return f"no oscillation through the section in the seeding run at {V:.2f} m/s"
+    w = yd[k] / (yd[k] - yd[k + 1])  # linear interpolation to yd = 0
+    tc = t[k] + w * (t[k + 1] - t[k])
+    T = float(tc[-1] - tc[-2])
+    last = (t >= tc[-2]) & (t <= tc[-1])
+    amp = 0.5 * float(np.ptp(y[last]))
+    if amp < threshold:
+        return f"the motion died out in the seeding run at {V:.2f} m/s (amplitude {amp * 1e3:.3f} mm)"
+    xs = (1 - w[-1]) * np.concatenate([res.q[k[-1]], res.v[k[-1]]]) + w[-1] * np.concatenate(
+        [res.q[k[-1] + 1], res.v[k[-1] + 1]])
+    z = prob.reduce(xs)
+    z[prob.k] = 0.0
+    return z, T, amp
+
+
+def solve_at_speed(prob: OrbitProblem, z: np.ndarray, T: float, V: float) -> OrbitPoint:
+    """Newton's method at fixed speed V (m/s) from a state ``z`` on the section and period T (s); when
+    the Broyden iterations do not converge, once more from where they ended with a new Jacobian."""
+    N = prob.steps(T)
+    u = prob.pack(z, T, V)
+    c = np.zeros(u.size)
+    c[-1] = 1.0
+    for attempt in range(2):
+        J, *_ = prob.jacobian(u, N)
+        try:
+            u, it = prob.correct(u, J, c, N)
+            return prob.evaluate(u, N, it)
+        except SolveError as exc:
+            if attempt or exc.last is None:
+                raise
+            u = exc.last
+    raise AssertionError("unreachable")
+
+
+# --- continuation -----------------------------------------------------------------------------------
+def _follow(prob: OrbitProblem, p0: OrbitPoint, direction: float, opt: OrbitOptions, progress=None):
+    """Continue from orbit p0 towards decreasing (``direction`` -1) or increasing speed first.
+    Predictor: the tangent at p0, then the secant of the last two orbits (it needs no accurate
+    monodromy matrix); corrector on the hyperplane normal to it. Returns (points after p0, stop
+    reason, status)."""
+    tau = p0.tangent if p0.tangent[-1] * direction > 0 else -p0.tangent
+    pts, p, ds = [], p0, opt.ds
+    v_min, v_max = opt.v_min, opt.v_max
+    eq = prob.reduce(prob.template)[prob.j]  # the observed coordinate in the stationary state
+    while len(pts) < opt.max_points:
+        cap = opt.max_dv / (abs(tau[-1]) * prob.opt.speed_scale) if abs(tau[-1]) > 1e-12 else np.inf
+        step = min(ds, cap)
+        N = prob.steps(p.period)
+        u_pred = p.u + step * tau
+        try:
+            u, it = prob.correct(u_pred, p.jacobian, tau, N)
+            secant = u - p.u
+            if secant @ tau < 0.5 * step or np.linalg.norm(secant) > 2.0 * step:
+                raise SolveError("the corrector left the predicted neighbourhood (another branch?)")
+            q = prob.evaluate(u, N, it, tangent_hint=tau)
+        except SolveError as exc:
+            if exc.status in ("derailed", "failed") and ds <= 2 * opt.ds_min:
+                return pts, f"a run ended {exc.status} near {p.speed:.2f} m/s: {exc}", exc.status
+            ds *= 0.5
+            if ds < opt.ds_min:
+                return pts, f"the corrector failed near {p.speed:.2f} m/s at the smallest step: {exc}", "failed"
+            continue
+        pts.append(q)
+        if progress is not None:
+            progress(q)
+        tau = secant / np.linalg.norm(secant)
+        p = q
+        ds = min(ds * 1.5, opt.ds_max) if it <= 4 else ds * 0.7 if it >= 7 else ds
+        if q.amplitude < opt.min_amplitude or (q.section_value - eq) * (pts[-2].section_value - eq if len(pts) > 1
+                                                                       else p0.section_value - eq) < 0:
+            # shrunk to, or passed through, the stationary solution (the section value changed sign)
+            return pts, (f"reached the stationary solution (amplitude {q.amplitude * 1e3:.3f} mm) at "
+                         f"{q.speed:.2f} m/s: a Hopf point"), "converged"
+        if v_min is not None and q.speed < v_min:
+            return pts, f"left the speed range below v_min = {v_min} m/s", "converged"
+        if v_max is not None and q.speed > v_max:
+            return pts, f"left the speed range above v_max = {v_max} m/s", "converged"
+    return pts, f"stopped after {opt.max_points} orbits", "converged"
+
+
+def continue_branch(prob: OrbitProblem, p0: OrbitPoint, opt: OrbitOptions, name: str, seed: str,
+                    progress=None, seed_stable: bool = True) -> Branch:
+    """The whole branch through orbit p0: followed towards decreasing speed, then increasing; its
+    folds and other bifurcations located, the stability of orbits with unreliable multipliers
+    inferred (``seed_stable``: p0 is an attractor of a run)."""
+    down, why_down, st_down = _follow(prob, p0, -1.0, opt, progress)
+    up, why_up, st_up = _follow(prob, p0, +1.0, opt, progress)
+    pts = list(reversed(down)) + [p0] + up
+    br = Branch(name, seed, pts, ends=(why_down, why_up))
+    bad = [s for s in (st_down, st_up) if s != "converged"]
+    br.status = bad[0] if bad else "converged"
+    br.message = f"low end: {why_down}; high end: {why_up}"
+    locate_bifurcations(prob, br, opt)
+    infer_stability(br, len(down), seed_stable)
+    return br
+
+
+def _turns(pts: list, k: int, speed_scale: float) -> bool:
+    """True when the branch turns in speed at its interior orbit k (the speed steps before and after
+    have opposite signs, and at least one is more than noise on a segment at constant speed)."""
+    a, b, c = pts[k - 1], pts[k], pts[k + 1]
+    d1, d2 = b.speed - a.speed, c.speed - b.speed
+    if d1 * d2 >= 0:
+        return False
+    arc = max(np.linalg.norm(b.u - a.u), np.linalg.norm(c.u - b.u))
+    return max(abs(d1), abs(d2)) / speed_scale > FOLD_TANGENT * arc
+
+
+def infer_stability(br: Branch, k_seed: int, seed_stable: bool) -> None:
+    """Orbits whose multipliers are unreliable get the stability of the nearest reliable orbit (or
+    of the seed) carried along the branch, changing at every fold in between."""
+    pts = br.points
+    fold_at = {b.index for b in br.bifurcations if b.kind == "fold"}
+    anchors = [k for k, p in enumerate(pts) if p.reliable]
+    for k, p in enumerate(pts):
+        if p.reliable:
+            continue
+        ref = min(anchors, key=lambda a: abs(a - k)) if anchors else k_seed
+        ref_stable = pts[ref].stable if anchors else seed_stable
+        lo, hi = sorted((ref, k))
+        flips = sum(1 for f in fold_at if lo <= f < hi)
+        p.stable = ref_stable if flips % 2 == 0 else not ref_stable
+        p.stability = "inferred"
+
+
+def _same_branch(branches: list, V: float, amp: float, T: float) -> str | None:
+    for br in branches:
+        v, a = br.speeds, br.amplitudes
+        for k in range(len(v) - 1):
+            lo, hi = sorted((v[k], v[k + 1]))
+            if lo - 1e-9 <= V <= hi + 1e-9:
+                w = 0.0 if hi == lo else (V - v[k]) / (v[k + 1] - v[k])
+                ai = a[k] + w * (a[k + 1] - a[k])
+                Ti = br.points[k].period + w * (br.points[k + 1].period - br.points[k].period)
+                if abs(ai - amp) < 0.05 * max(ai, amp) and abs(Ti - T) < 0.03 * Ti:
+                    return br.name
+    return None
+
+
+# --- bifurcations -----------------------------------------------------------------------------------
+def _classify(mu: np.ndarray) -> str:
+    z = mu[np.argmin(np.abs(np.abs(mu) - 1.0))]  # the multiplier nearest the unit circle
+    if abs(z.imag) > 1e-3 * abs(z) and abs(np.angle(z)) < np.pi - 0.05:
+        return "neimark-sacker"
+    return "period-doubling" if z.real < 0 else "branch-point"
+
+
+def locate_fold(prob: OrbitProblem, pts: list, k: int, opt: OrbitOptions) -> tuple[OrbitPoint | None, str]:
+    """The fold near the turning orbit pts[k]: orbits at fixed section values s of the observed
+    coordinate (a regular parameter through a fold), V(s) fitted as a parabola through the three
+    of lowest (or highest) speed, until the vertex speed moves by less than ``fold_tol``."""
+    jj = int(np.flatnonzero(prob.keep == prob.j)[0])
+    lowest = pts[k].speed < pts[k - 1].speed  # a fold at a minimum of speed along the branch
+    sign = 1.0 if lowest else -1.0
+    data = [(p.section_value, p.speed, p.u, p.jacobian) for p in pts[k - 1:k + 2]]
+    N = prob.steps(pts[k].period)
+    v_prev, best = np.inf, None
+    for _ in range(8):
+        pick = sorted(data, key=lambda d: sign * d[1])[:3]
+        s_, v_ = np.array([d[0] for d in pick]), np.array([d[1] for d in pick])
+        try:
+            c2, c1, _ = np.linalg.solve(np.vander(s_ - s_[0], 3), v_)
+        except np.linalg.LinAlgError:
+            break
+        if c2 * sign <= 0:
+            break
+        s_new = float(s_[0] - c1 / (2 * c2))
+        span = np.ptp(s_)
+        s_new = float(np.clip(s_new, s_.min() - span, s_.max() + span))
+        near = min(data, key=lambda d: abs(d[0] - s_new))
+        guess = near[2].copy()
+        guess[jj] = s_new / prob.scale[prob.j]
+        c = np.zeros(guess.size)
+        c[jj] = 1.0
+        try:
+            u, it = prob.correct(guess, near[3], c, N)
+        except SolveError as exc:
+            if best is None:
+                return None, f"Newton at fixed section value failed: {exc}"
+            break
+        z, T, V = prob.unpack(u)
+        best = (u, it)
+        data.append((float(z[prob.j]), V, u, near[3]))
+        if abs(V - v_prev) < opt.fold_tol:
+            break
+        v_prev = V
+    if best is None:
+        return None, "no parabola through the turning orbits"
+    return prob.evaluate(best[0], N, best[1]), "newton"
+
+
+def locate_bifurcations(prob: OrbitProblem, br: Branch, opt: OrbitOptions) -> None:
+    pts = br.points
+    for k in range(1, len(pts) - 1):
+        if _turns(pts, k, prob.opt.speed_scale):
+            pf, how = locate_fold(prob, pts, k, opt)
+            if pf is not None:
+                # the fold lies between orbits k - 1 and k, or between k and k + 1: by its section value
+                s0, s1, sf = pts[k - 1].section_value, pts[k].section_value, pf.section_value
+                i = k - 1 if min(s0, s1) <= sf <= max(s0, s1) else k
+                br.bifurcations.append(Bifurcation("fold", pf.speed, pf.period, pf.amplitude, pf.multipliers, i,
+                                                   how, pts[k].reliable or pf.reliable))
+            else:
+                p = pts[k]
+                br.bifurcations.append(Bifurcation("fold", p.speed, p.period, p.amplitude, p.multipliers, k,
+                                                   f"at the turning orbit ({how})", False))
+    for k in range(len(pts) - 1):
+        a, b = pts[k], pts[k + 1]
+        if not (a.reliable and b.reliable):
+            continue
+        na = int(np.sum(np.log(np.abs(a.multipliers)) / a.period > prob.opt.neutral))
+        nb = int(np.sum(np.log(np.abs(b.multipliers)) / b.period > prob.opt.neutral))
+        near_fold = any(abs(f.index - k) <= 1 or abs(f.index - k - 1) <= 1 for f in br.folds())
+        if na != nb and not (near_fold and abs(na - nb) == 1):
+            more = a if na > nb else b
+            kind = _classify(more.multipliers)
+            ga = np.sort(np.log(np.abs(a.multipliers)))[::-1]
+            gb = np.sort(np.log(np.abs(b.multipliers)))[::-1]
+            i = min(na, nb)
+            w = ga[i] / (ga[i] - gb[i]) if ga[i] != gb[i] else 0.5
+            w = float(np.clip(w, 0.0, 1.0))
+            br.bifurcations.append(Bifurcation(kind, a.speed + w * (b.speed - a.speed),
+                                               a.period + w * (b.period - a.period),
+                                               a.amplitude + w * (b.amplitude - a.amplitude), more.multipliers, k,
+                                               "interpolated", True))
+    br.bifurcations.sort(key=lambda b: b.index)
+
+
+# --- v_n --------------------------------------------------------------------------------------------
+@dataclass
+class OrbitSearch:
+    """All branches found and the v_n read off them (``v_nonlinear``, m/s, nan when none); ``status``
+    (``converged``, ``not_found``, ``unreliable``, ``failed``) and ``message``; ``seeds``: what became of
+    every seeding run; ``runs`` and ``simulated_s``: cost."""
+
+    branches: list
+    v_nonlinear: float
+    status: str
+    message: str
+    seeds: list = field(default_factory=list)
+    runs: int = 0
+    simulated_s: float = 0.0
+
+
+def lowest_stable(branches: list, speed_tol: float = 0.01) -> tuple[float, str, bool]:
+    """(speed m/s, what sets it, trustworthy) of the lowest stable orbit over all branches: a located
+    fold, or a branch end at the stationary solution (a Hopf point; within ``speed_tol`` m/s of the
+    lowest stable speed, as on the constant-speed segment of a linear system's cycles), else the
+    lowest stable orbit itself, not trusted (the branch ended there or lost stability otherwise)."""
+    best = (np.inf, "no stable periodic orbit on any branch", False)
+    for br in branches:
+        last = len(br.points) - 1
+        for stable, i0, i1 in br.segments():
+            if not stable:
+                continue
+            k = i0 + int(np.argmin([p.speed for p in br.points[i0:i1 + 1]]))
+            p = br.points[k]
+            cand = (p.speed, f"the lowest stable orbit of {br.name} ({p.speed:.3f} m/s), where its stability "
+                             f"ends without a located fold", False)
+            folds = [b for b in br.bifurcations if b.index in (k - 1, k) and b.speed <= p.speed + 1e-9]
+            ends = [(i, why) for i, why in ((0, br.ends[0]), (last, br.ends[1])) if i0 <= i <= i1]
+            hopf = [i for i, why in ends if "stationary solution" in why and br.points[i].speed - p.speed <= speed_tol]
+            if folds:
+                bif = folds[0]
+                desc = (f"the {bif.kind} of {br.name} at {bif.speed:.3f} m/s (period {bif.period:.4f} s, amplitude "
+                        f"{bif.amplitude * 1e3:.2f} mm, largest multipliers "
+                        f"{', '.join(f'{m:.4f}' for m in bif.multipliers[:2])})")
+                cand = (bif.speed, desc, bif.kind == "fold" and bif.located == "newton")
+            elif hopf:
+                e = br.points[hopf[0]]
+                cand = (min(e.speed, p.speed), f"the stable end of {br.name} at the stationary solution "
+                                                f"({e.speed:.3f} m/s: a Hopf point)", True)
+            elif k in (0, last):
+                why = br.ends[0] if k == 0 else br.ends[1]
+                cand = (p.speed, f"the end of {br.name} at {p.speed:.3f} m/s ({why})", False)
+            if cand[0] < best[0]:
+                best = cand
+    return best
+
+
+def orbit_search(model: Model, v_start: float, options: OrbitOptions | None = None, observe: str | None = None,
+                 progress=None, seeds: list | None = None) -> OrbitSearch:
+    """Seed, follow and analyse the periodic branches of ``model``; v_n is the lowest speed of a stable
+    orbit on any of them (see the module docstring).
+
+    Seeding runs start at ``options.seed_speeds`` (default: ``v_start`` and 0.85, 0.7, 0.55 of it,
+    within the speed range) from every body displaced by each of ``options.seed_amplitudes`` (m).
+    ``seeds``: further seeds as (speed m/s, full state) pairs, e.g. states of earlier runs.
+    ``progress(orbit)`` is called after every orbit."""
+    opt = options or OrbitOptions()
+    from .nonlinear import disturbed_everywhere
+
+    v_lo = opt.v_min if opt.v_min is not None else 0.3 * v_start
+    v_hi = opt.v_max if opt.v_max is not None else 1.3 * v_start
+    if not v_lo < v_start <= v_hi:
+        raise ValueError(f"v_start = {v_start} m/s must lie in the speed range ({v_lo}, {v_hi}] m/s")
+    from dataclasses import replace
+
+    opt = replace(opt, v_min=v_lo, v_max=v_hi)
+    speeds = opt.seed_speeds or tuple(v for v in (v_start, 0.85 * v_start, 0.7 * v_start, 0.55 * v_start)
+                                      if v >= v_lo)
+    starts = [(float(V), a, disturbed_everywhere(model, a)) for V in speeds for a in opt.seed_amplitudes]
+    starts += [(float(V), None, np.asarray(x, float)) for V, x in (seeds or [])]
+    prob = None
+    branches, log = [], []
+    for V, a, x0 in starts:
+        label = f"run at {V:.2f} m/s from {a * 1e3:.2f} mm" if a is not None else f"given state at {V:.2f} m/s"
+        if prob is None:
+            prob = OrbitProblem(model, observe, opt.shooting)
+        seed = seed_from_run(prob, V, x0, opt.seed_time, opt.decay_threshold)
+        if isinstance(seed, str):
+            log.append(f"{label}: {seed}")
+            continue
+        z, T, amp = seed
+        twin = _same_branch(branches, V, amp, T)
+        if twin is not None:
+            log.append(f"{label}: on {twin} (amplitude {amp * 1e3:.2f} mm, period {T:.4f} s)")
+            continue
+        prob.period_scale = T if not branches else prob.period_scale
+        try:
+            p0 = solve_at_speed(prob, z, T, V)
+        except SolveError as exc:
+            log.append(f"{label}: no periodic orbit from the run's end ({exc}); the motion may be quasi-periodic "
+                       f"or chaotic, or still transient")
+            continue
+        twin = _same_branch(branches, p0.speed, p0.amplitude, p0.period)
+        if twin is not None:
+            log.append(f"{label}: converged onto {twin}")
+            continue
+        if p0.amplitude < opt.min_amplitude:
+            log.append(f"{label}: converged onto the stationary solution")
+            continue
+        name = f"branch {len(branches) + 1}"
+        log.append(f"{label}: seeds {name} (amplitude {p0.amplitude * 1e3:.2f} mm, period {p0.period:.4f} s)")
+        branches.append(continue_branch(prob, p0, opt, name, label, progress))
+    runs = prob.runs if prob else 0
+    sim = prob.simulated if prob else 0.0
+    if not branches:
+        return OrbitSearch([], float("nan"), "not_found", "no periodic orbit found: " + "; ".join(log), log, runs,
+                           sim)
+    v, what, ok = lowest_stable(branches)
+    listing = "; ".join(f"{br.name} ({br.seed}): {len(br.points)} orbits, {br.speeds.min():.2f}-"
+                        f"{br.speeds.max():.2f} m/s, folds at "
+                        f"{', '.join(f'{f.speed:.3f}' for f in br.folds()) or 'none'} m/s" for br in branches)
+    if not np.isfinite(v):
+        return OrbitSearch(branches, float("nan"), "not_found", f"{what}. Branches: {listing}", log, runs, sim)
+    status = "converged" if ok else "unreliable"
+    msg = f"v_n = {v:.3f} m/s, set by {what}. Branches: {listing}"
+    if not ok:
+        msg += (". The end of the stable part is not a located fold on reliable orbits, so this speed is not "
+                "a fold of the periodic branch")
+    return OrbitSearch(branches, float(v), status, msg, log, runs, sim)

@@ -1,0 +1,340 @@
+"""Periodic orbits of an assembled model by shooting, with their Floquet multipliers.
+
+The unknowns are the state on a section and the period T (and, for continuation, the speed V):
+
+* the state ``z``: the free coordinates except the wheelset spin angles (cyclic: no force depends on
+  them, so a hunting orbit is periodic in the spin *rates* but not in the angles) and all free
+  velocities, spin rates included;
+* the section (phase condition): the velocity of the observed coordinate (default: the leading
+  wheelset's lateral displacement) is zero, i.e. the orbit starts at an extremum of it. That
+  component of ``z`` is held at 0, so the phase condition needs no equation of its own;
+* the equations: ``P(z, T, V) - z = 0``, ``P`` the flow over T at constant speed V.
+
+The flow is Exudyn's, with a fixed number of steps (:func:`railmbs.engine.flow.flow`), so ``P`` is a
+smooth function of (z, T, V) and finite differences of it are derivatives, not noise. The monodromy
+matrix ``M = dP/dz`` comes from central differences of one-period runs, 2 n runs per matrix (n the
+length of ``z``, 28 for the Cooperrider truck; each run is one period, so the matrix costs 2 n
+periods of simulated time). Why central differences rather than the cheaper alternatives:
+
+* Exudyn exposes no variational equations (its Jacobians are internal to the implicit solver and
+  numerical), so the sensitivity equations would have to be differenced anyway;
+* one-sided differences have a truncation error of order eps times the second derivative of the
+  flow, large on the stiff Hertz contact (1e-3 relative at eps = 1e-9 m on the truck); central
+  differences are second order, and the difference between the forward and the backward quotient
+  is a free measure of how smooth ``P`` is where the orbit runs (grazing a flange or a contact jump
+  makes the two differ at first order): :attr:`OrbitPoint.kink`;
+* Broyden updates are used between Newton steps of one continuation step (each costs one run), but
+  not for the multipliers, which need the true matrix at the converged orbit.
+
+The Floquet multipliers are the eigenvalues of ``M``; one of them (the *trivial* multiplier, the
+phase shift along the orbit) is 1, and how close it comes is reported as a check. Stability is
+decided on the n - 1 multipliers of the Poincare map on the section, ``(I - f e_k^T / f_k) M``
+without the section component, which have the trivial one removed exactly (near a fold a second
+multiplier approaches 1 and the two could not be told apart in the eigenvalues of ``M``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..engine import Model
+from ..engine.flow import FLOW_SOLVERS, flow
+
+SCALED_TOL = 1e-8  # Newton tolerance in scaled units (length scale 1 mm: 1e-11 m)
+
+
+@dataclass(frozen=True)
+class ShootingOptions:
+    """Options of the shooting method, with their units.
+
+    solver: flow integrator (``"rk4"``: Exudyn's RK44 with a fixed step, the default; ``"implicit"``:
+    generalized-alpha with full Newton iterations; see :func:`railmbs.engine.flow.flow`); step: s,
+    the integration step (the period is divided into ceil(T / step) equal steps, fixed during one
+    Newton solve); length_scale: m (and rad), the size of the coordinates in the scaled unknowns and
+    residuals; speed_scale: m/s, the same for the speed; fd_step: the finite-difference step in
+    scaled units (1e-6: 1 nm at a 1 mm length scale); tol: Newton tolerance in scaled units (on the
+    residual and on the last correction); max_newton: Newton iterations per solve; kink_tol:
+    largest relative difference between the forward and backward difference monodromy matrices for
+    which the multipliers count as reliable; monodromy_tol: largest monodromy error
+    |M f - f| / |f| (f the flow direction, which M must map onto itself) for which they count as
+    reliable; neutral: 1/s, Floquet exponents ln|mu| / T with
+    absolute value below this count as neutral, neither stable nor unstable; record: output
+    intervals per period for the amplitude of an orbit.
+    """
+
+    solver: str = "rk4"
+    step: float = 2.5e-4
+    length_scale: float = 1e-3
+    speed_scale: float = 10.0
+    fd_step: float = 1e-6
+    tol: float = SCALED_TOL
+    max_newton: int = 10
+    kink_tol: float = 1e-2
+    monodromy_tol: float = 1e-2
+    neutral: float = 1e-4
+    record: int = 200
+
+    def __post_init__(self) -> None:
+        if self.solver not in FLOW_SOLVERS:
+            raise ValueError(f"solver must be one of {FLOW_SOLVERS}, got {self.solver!r}")
+        for name in ("step", "length_scale", "speed_scale", "fd_step", "tol", "kink_tol", "monodromy_tol"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+        if self.max_newton < 1 or self.record < 8:
+            raise ValueError("max_newton must be at least 1 and record at least 8")
+
+
+@dataclass
+class OrbitPoint:
+    """A periodic orbit: ``speed`` (m/s), ``period`` (s), ``amplitude`` (m, half peak-to-peak of the
+    observed coordinate over one period), ``state`` (full state on the section, SI), the nontrivial
+    Floquet ``multipliers`` (Poincare map, sorted by decreasing modulus), ``trivial_multiplier``
+    (the eigenvalue of the monodromy matrix M whose eigenvector is the flow direction f),
+    ``monodromy_error`` (|M f - f| / |f| in scaled units: how well M maps the flow direction onto
+    itself, as the exact monodromy matrix does), ``kink`` (relative difference of forward and
+    backward difference monodromy matrices), ``stable`` (no nontrivial multiplier outside the unit
+    circle beyond the neutral band; see ``stability``), ``reliable`` (kink and monodromy error below
+    their tolerances), ``stability``: ``"multipliers"`` when ``stable`` comes from reliable
+    multipliers, ``"inferred"`` when it was carried along the branch from reliable orbits or the
+    seeding run, changing at folds (set by the continuation), ``tangent`` (unit
+    tangent of the branch in scaled unknowns, last entry the speed), ``newton`` (iterations of the
+    solve), ``section_value`` (m, observed coordinate on the section)."""
+
+    speed: float
+    period: float
+    amplitude: float
+    state: np.ndarray
+    multipliers: np.ndarray
+    trivial_multiplier: complex
+    kink: float
+    stable: bool
+    reliable: bool
+    section_value: float
+    tangent: np.ndarray | None = None
+    newton: int = 0
+    monodromy_error: float = 0.0
+    stability: str = "multipliers"
+    u: np.ndarray = field(default=None, repr=False)
+    jacobian: np.ndarray = field(default=None, repr=False)
+
+    @property
+    def floquet_exponents(self) -> np.ndarray:
+        """ln|mu| / T (1/s) of the nontrivial multipliers."""
+        return np.log(np.abs(self.multipliers)) / self.period
+
+    @property
+    def unstable_count(self) -> int:
+        return int(np.sum(np.abs(self.multipliers) > 1.0)) if self.multipliers.size else 0
+
+    def summary(self) -> dict:
+        mu = self.multipliers
+        return {"speed_m_s": float(self.speed), "period_s": float(self.period), "amplitude_m": float(self.amplitude),
+                "stable": bool(self.stable), "stability": self.stability, "reliable": bool(self.reliable),
+                "kink": float(self.kink), "monodromy_error": float(self.monodromy_error),
+                "trivial_multiplier": [float(np.real(self.trivial_multiplier)), float(np.imag(self.trivial_multiplier))],
+                "largest_multipliers": [[float(m.real), float(m.imag)] for m in mu[:4]]}
+
+
+class SolveError(RuntimeError):
+    """A shooting solve did not converge or a run inside it did not complete (``status``)."""
+
+    def __init__(self, message: str, status: str = "not_converged", last: np.ndarray | None = None):
+        super().__init__(message)
+        self.status = status
+        self.last = last
+
+
+class OrbitProblem:
+    """Shooting problem of ``model`` with the section ``observe``-velocity = 0 (default: the first
+    wheelset's lateral displacement). Unknowns ``u`` (scaled): ``z`` without the section component,
+    T / period_scale, V / speed_scale; residual: (P(z, T, V) - z) / scale."""
+
+    def __init__(self, model: Model, observe: str | None = None, options: ShootingOptions | None = None,
+                 period_scale: float = 0.2):
+        if model.track_is_curved() and model.route is not None and not model.route.is_straight:
+            from ..engine.solve import _track_constant
+
+            if not _track_constant(model, model.position, model.position + 1e3):
+                raise ValueError("periodic orbits need track that stays the same along the run (straight track or "
+                                 "one circular curve)")
+        self.model = model
+        self.opt = options or ShootingOptions()
+        ws = model.vehicle.wheelsets
+        self.observe = observe or f"{ws[0].name}.y"
+        obs = model.index(self.observe)
+        spins = {el.spin_index for el in model.elements.values() if el.spin_dofs}
+        free = [int(i) for i in model.free]
+        if obs not in free:
+            raise ValueError(f"the observed coordinate {self.observe!r} is held; observe a free coordinate")
+        self.pos = np.array([i for i in free if i not in spins], dtype=int)
+        self.vel = np.array(free, dtype=int)
+        self.n = self.pos.size + self.vel.size
+        self.j = int(np.flatnonzero(self.pos == obs)[0])  # observed coordinate in z
+        self.k = self.pos.size + int(np.flatnonzero(self.vel == obs)[0])  # its velocity: the section
+        self.template = model.state_vector()
+        self.period_scale = float(period_scale)
+        omega = 2 * np.pi / self.period_scale
+        self.scale = np.concatenate([np.full(self.pos.size, self.opt.length_scale),
+                                     np.full(self.vel.size, self.opt.length_scale * omega)])
+        self.keep = np.array([i for i in range(self.n) if i != self.k], dtype=int)
+        self.runs = 0
+        self.simulated = 0.0
+
+    # --- conversions -------------------------------------------------------------------------
+    def state(self, z: np.ndarray) -> np.ndarray:
+        """Full state (length 2 n_coordinates) from ``z``; spin angles from the template."""
+        x = self.template.copy()
+        nc = self.model.n_coordinates
+        x[self.pos] = z[:self.pos.size]
+        x[nc + self.vel] = z[self.pos.size:]
+        return x
+
+    def reduce(self, x: np.ndarray) -> np.ndarray:
+        nc = self.model.n_coordinates
+        return np.concatenate([x[self.pos], x[nc + self.vel]])
+
+    def pack(self, z: np.ndarray, T: float, V: float) -> np.ndarray:
+        """Scaled unknowns from z (its section component is dropped), T (s) and V (m/s)."""
+        return np.concatenate([(z / self.scale)[self.keep], [T / self.period_scale, V / self.opt.speed_scale]])
+
+    def unpack(self, u: np.ndarray) -> tuple[np.ndarray, float, float]:
+        z = np.zeros(self.n)
+        z[self.keep] = u[:-2] * self.scale[self.keep]
+        return z, float(u[-2] * self.period_scale), float(u[-1] * self.opt.speed_scale)
+
+    def steps(self, T: float) -> int:
+        return max(1, int(np.ceil(T / self.opt.step)))
+
+    # --- flow ---------------------------------------------------------------------------------
+    def propagate(self, z: np.ndarray, T: float, V: float, steps: int | None = None, record: int = 0):
+        """(z after T at speed V, FlowResult); raises :class:`SolveError` when the run does not complete."""
+        if not (T > 0 and V > 0):
+            raise SolveError(f"period {T:.4g} s and speed {V:.4g} m/s must be positive", "failed")
+        res = flow(self.model, self.state(z), T, V, steps or self.steps(T), self.opt.solver, record=record)
+        self.runs += 1
+        self.simulated += T
+        if res.status != "completed":
+            raise SolveError(f"run over one period at {V:.3f} m/s: {res.message}", res.status)
+        return self.reduce(res.state), res
+
+    def vector_field(self, z: np.ndarray, V: float) -> np.ndarray:
+        """dz/dt at z (SI), second-order one-sided difference of two short runs of the same integrator."""
+        h = 1e-6
+        z1, _ = self.propagate(z, h, V, 1)
+        z2, _ = self.propagate(z, 2 * h, V, 1)
+        self.simulated -= 3 * h
+        return (-3 * z + 4 * z1 - z2) / (2 * h)
+
+    def residual(self, u: np.ndarray, steps: int) -> np.ndarray:
+        z, T, V = self.unpack(u)
+        zT, _ = self.propagate(z, T, V, steps)
+        return (zT - z) / self.scale
+
+    def jacobian(self, u: np.ndarray, steps: int):
+        """Scaled Jacobian of the residual with respect to ``u`` (n x (n + 1)), the monodromy matrix
+        (SI, n x n), the vector field at the section (SI), the end state and the kink measure."""
+        z, T, V = self.unpack(u)
+        zT, _ = self.propagate(z, T, V, steps)
+        h = self.opt.fd_step
+        Mf = np.empty((self.n, self.n))
+        Mb = np.empty((self.n, self.n))
+        for i in range(self.n):
+            d = np.zeros(self.n)
+            d[i] = h * self.scale[i]
+            zp, _ = self.propagate(z + d, T, V, steps)
+            zm, _ = self.propagate(z - d, T, V, steps)
+            Mf[:, i] = (zp - zT) / d[i]
+            Mb[:, i] = (zT - zm) / d[i]
+        M = 0.5 * (Mf + Mb)
+        kink = float(np.linalg.norm(Mf - Mb) / max(np.linalg.norm(M), 1e-300))
+        f_end = self.vector_field(zT, V)
+        # the period and speed columns by differences of the same discrete map (same number of steps:
+        # the step changes with T, and the discretisation error with it, so dP/dT is not exactly f)
+        dT = h * self.period_scale
+        zTp, _ = self.propagate(z, T + dT, V, steps)
+        zTm, _ = self.propagate(z, T - dT, V, steps)
+        PT = (zTp - zTm) / (2 * dT)
+        dV = h * self.opt.speed_scale
+        zVp, _ = self.propagate(z, T, V + dV, steps)
+        zVm, _ = self.propagate(z, T, V - dV, steps)
+        PV = (zVp - zVm) / (2 * dV)
+        J = np.empty((self.n, self.n + 1))
+        Ms = (M - np.eye(self.n)) * self.scale[None, :] / self.scale[:, None]  # d(scaled residual)/d(z/scale)
+        J[:, :-2] = Ms[:, self.keep]
+        J[:, -2] = PT * self.period_scale / self.scale
+        J[:, -1] = PV * self.opt.speed_scale / self.scale
+        return J, M, f_end, zT, kink
+
+    # --- Newton -------------------------------------------------------------------------------
+    def correct(self, u0: np.ndarray, J0: np.ndarray, c: np.ndarray, steps: int) -> tuple[np.ndarray, int]:
+        """Newton's method (Broyden updates of ``J0`` between steps) on residual = 0 together with
+        c . (u - u0) = 0 (c: a unit vector in scaled unknowns: the branch tangent for pseudo-arclength
+        steps, a unit vector to hold one unknown). Returns (u, iterations)."""
+        u = u0.copy()
+        J = J0.copy()
+        G = self.residual(u, steps)
+        for it in range(1, self.opt.max_newton + 1):
+            r = np.concatenate([G, [c @ (u - u0)]])
+            A = np.vstack([J, c])
+            try:
+                du = -np.linalg.solve(A, r)
+            except np.linalg.LinAlgError as exc:
+                raise SolveError(f"singular Newton matrix ({exc})") from exc
+            u_new = u + du
+            G_new = self.residual(u_new, steps)
+            if not np.all(np.isfinite(G_new)):
+                raise SolveError("non-finite residual")
+            J += np.outer(G_new - G - J @ du, du) / (du @ du)
+            u, G = u_new, G_new
+            if np.linalg.norm(du) < self.opt.tol and np.linalg.norm(G) < 10 * self.opt.tol:
+                return u, it
+            if np.linalg.norm(G) > 1e3:
+                raise SolveError(f"Newton diverged (scaled residual {np.linalg.norm(G):.3g})")
+        raise SolveError(f"Newton did not converge in {self.opt.max_newton} iterations (scaled residual "
+                         f"{np.linalg.norm(G):.3g}, last correction {np.linalg.norm(du):.3g})", last=u)
+
+    def evaluate(self, u: np.ndarray, steps: int, newton: int = 0, tangent_hint: np.ndarray | None = None
+                 ) -> OrbitPoint:
+        """The orbit at converged unknowns ``u``: Jacobian, multipliers, amplitude, tangent."""
+        J, M, f_end, zT, kink = self.jacobian(u, steps)
+        z, T, V = self.unpack(u)
+        mu_all, vecs = np.linalg.eig(M)
+        # the trivial multiplier: the eigenvector closest to the flow direction
+        fn = f_end / np.linalg.norm(f_end)
+        align = np.abs(np.conj(vecs).T @ fn) / np.linalg.norm(vecs, axis=0)
+        trivial = complex(mu_all[int(np.argmax(align))])
+        # Poincare map on the section z_k = 0: remove the flow direction
+        Pm = (np.eye(self.n) - np.outer(f_end, np.eye(self.n)[self.k]) / f_end[self.k]) @ M
+        mu = np.linalg.eigvals(Pm[np.ix_(self.keep, self.keep)])
+        mu = mu[np.argsort(-np.abs(mu), kind="stable")]
+        growth = np.log(np.abs(mu)) / T
+        stable = bool(np.all(growth <= self.opt.neutral))
+        _, rec = self.propagate(z, T, V, steps, record=self.opt.record)
+        y = rec.q[:, self.model.index(self.observe)]
+        amp = 0.5 * float(np.ptp(y))
+        tangent = null_vector(J, tangent_hint)
+        err = float(np.linalg.norm((M @ f_end - f_end) / self.scale) / np.linalg.norm(f_end / self.scale))
+        reliable = kink < self.opt.kink_tol and err < self.opt.monodromy_tol
+        return OrbitPoint(V, T, amp, self.state(z), mu, trivial, kink, stable, reliable, float(z[self.j]), tangent,
+                          newton, monodromy_error=err, u=u.copy(), jacobian=J)
+
+
+def null_vector(J: np.ndarray, hint: np.ndarray | None = None) -> np.ndarray:
+    """Unit null vector of the n x (n + 1) matrix J, oriented along ``hint`` (default: decreasing
+    last entry, i.e. decreasing speed)."""
+    _, _, vt = np.linalg.svd(J)
+    t = vt[-1]
+    if hint is not None:
+        if t @ hint < 0:
+            t = -t
+    elif t[-1] > 0:
+        t = -t
+    return t / np.linalg.norm(t)
+
+
+def section_crossings(t: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Indices k where the velocity ``v`` passes from positive to non-positive between k and k + 1
+    (maxima of the observed coordinate)."""
+    return np.flatnonzero((v[:-1] > 0) & (v[1:] <= 0))
