@@ -134,7 +134,8 @@ def critical(
     target: str = typer.Argument(..., help="builder script FILE[:NAME], e.g. vehicles/cooperrider.py:truck"),
     track: str = typer.Option("straight", help="'straight', a constant curve 'curve:R=1800,h=0.045' (R, h in m) "
                               "or a curve entry 'entry:R=1800,h=0.045,ST=500,TC=100,CC=500' (lengths in m)"),
-    method: str = typer.Option("continuation", help="continuation, ramping or sweep"),
+    method: str = typer.Option("continuation", help="continuation, ramping, sweep or orbit (periodic orbits by "
+                               "shooting and continuation: v_n at the lowest fold of a stable branch)"),
     v_min: float = typer.Option(20.0, "--v-min", help="lowest speed searched (m/s)"),
     v_max: float = typer.Option(160.0, "--v-max", help="highest speed of the eigenvalue scan (m/s)"),
     v_start: float | None = typer.Option(None, "--v-start", help="speed where the search starts hunting (m/s)"),
@@ -154,26 +155,56 @@ def critical(
     solver: str = typer.Option("dopri5", help="dopri5 (adaptive explicit) or implicit (generalized-alpha, "
                                "fixed step; 3-6x faster with elastic contact)"),
     step: float | None = typer.Option(None, help="step (s): DOPRI5's cap (0.01) or the implicit step (2.5e-4)"),
+    orbit_step: float = typer.Option(2.5e-4, "--orbit-step", help="orbit: integration step of the shooting "
+                                     "runs (s; fixed-step RK44)"),
+    seed_speeds: str | None = typer.Option(None, "--seed-speeds", help="orbit: comma-separated speeds (m/s) of "
+                                           "the seeding runs (default: v_start and 0.85, 0.7, 0.55 of it)"),
+    extended: bool = typer.Option(False, "--extended", help="sweep and orbit: start runs from 0.5, 1 and 1.5 "
+                                  "times the disturbance, both signs"),
+    disturbance: float = typer.Option(4.5e-3, help="lateral disturbance of every body at the start of a run (m)"),
     param: list[str] = typer.Option([], "--param", help="builder parameter name=value (repeatable)"),
     json_out: Path | None = typer.Option(None, "--json", help="write the result as JSON"),
     csv: Path | None = typer.Option(None, help="write the runs as CSV"),
     png: Path | None = typer.Option(None, help="write a root-locus plot (PNG)"),
+    diagram: Path | None = typer.Option(None, help="orbit: write the bifurcation diagram of the branches found "
+                                        "(PNG; stable solid, unstable dashed, folds and Hopf points marked)"),
 ) -> None:
     """Linear and nonlinear critical speed of a vehicle."""
+    from dataclasses import replace
+
     from .engine import assemble
-    from .stability import CriticalSpeedOptions, linear_critical_speed, nonlinear_critical_speed
+    from .stability import (
+        CriticalSpeedOptions,
+        ShootingOptions,
+        linear_critical_speed,
+        nonlinear_critical_speed,
+    )
+    from .stability.orbit import orbit_options_from
 
     route = _route(track)
-    if method not in ("continuation", "ramping", "sweep"):
-        _fail(f"--method must be continuation, ramping or sweep, got {method!r}")
+    if method not in ("continuation", "ramping", "sweep", "orbit"):
+        _fail(f"--method must be continuation, ramping, sweep or orbit, got {method!r}")
     if not neutral >= 0:
         _fail(f"--neutral must be zero or positive (1/s), got {neutral}")
     try:
         opt = CriticalSpeedOptions(resolution=resolution, speed_step=speed_step, t_run=t_run, v_min=v_min,
                                    solver=solver, step=step, t_sustain=t_sustain, ramp_refine=ramp_refine,
-                                   decay_threshold=decay_threshold, confirm_runs=confirm_runs)
+                                   decay_threshold=decay_threshold, confirm_runs=confirm_runs, extended=extended,
+                                   disturbance=disturbance)
+        shooting = ShootingOptions(step=orbit_step)
     except ValueError as exc:
         _fail(str(exc))
+    try:
+        speeds = tuple(float(v) for v in seed_speeds.split(",")) if seed_speeds else ()
+    except ValueError:
+        _fail(f"--seed-speeds takes speeds in m/s separated by commas, got {seed_speeds!r}")
+    if any(not v > 0 for v in speeds):
+        _fail(f"--seed-speeds must be positive (m/s), got {seed_speeds!r}")
+
+    def orbit_options(v0: float):
+        return replace(orbit_options_from(opt, v0), shooting=shooting, seed_speeds=speeds, v_max=min(1.3 * v0, v_max))
+
+    orbit_opt = orbit_options(v_start) if method == "orbit" and v_start is not None else None
     veh = _load(target, param)
     typer.echo(f"railmbs {__version__}: {veh.name} on {track}")
     try:
@@ -187,9 +218,15 @@ def critical(
 
         plot_root_locus(lin, png, title=f"{veh.name}: root locus")
     bar, update = _progress_bar(method)
+    if method == "orbit" and orbit_opt is None and lin.v_linear == lin.v_linear:
+        orbit_opt = orbit_options(1.05 * lin.v_linear)
     res = nonlinear_critical_speed(model, method, v_start=v_start, v_linear=lin.v_linear, options=opt,
-                                   progress=update)
+                                   progress=update, orbit=orbit_opt)
     bar.close()
+    if diagram is not None and method == "orbit":
+        from .plots import plot_branches
+
+        plot_branches(res.branches, diagram, lin, title=f"{veh.name}: periodic branches")
     res.run["target"] = target
     res.run["params"] = param
     res.run["track"] = track
@@ -216,8 +253,15 @@ def critical_summary(name: str, lin, res) -> str:
         f"  linear critical speed   {fmt(lin.v_linear)}" + (f", {f:.2f} Hz" if f == f else ""),
         f"  nonlinear critical v_n  {fmt(res.v_nonlinear)}  [{res.method}, resolution {res.resolution:g} m/s]",
         f"  status                  {res.status}: {res.message}",
-        f"  runs                    {len(res.speeds)}",
+        f"  runs                    {len(res.speeds)}" if res.method != "orbit" else
+        f"  orbits                  {len(res.speeds)} on {len(res.branches)} branch(es), "
+        f"{res.run.get('orbit_runs', 0)} runs, {res.run.get('simulated_s', 0.0):.1f} s simulated",
     ]
+    for br in res.branches:
+        segs = ", ".join(f"{'stable' if st else 'unstable'} {br.points[a].speed:.2f}-{br.points[b].speed:.2f}"
+                         for st, a, b in br.segments())
+        lines.append(f"  {br.name:<22}  {segs} m/s; " + "; ".join(
+            f"{b.kind} {b.speed:.3f} m/s ({b.amplitude * 1e3:.2f} mm, {b.period:.4f} s)" for b in br.bifurcations))
     return "\n".join(lines)
 
 

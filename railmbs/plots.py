@@ -35,6 +35,39 @@ def plot_bifurcation(diagram, path: str | Path, title: str = "") -> None:
     plt.close(fig)
 
 
+def plot_branches(branches, path: str | Path, linear=None, title: str = "", observe: str = "") -> None:
+    """Computed periodic branches: amplitude (mm) versus speed (m/s), stable orbits solid, unstable
+    dashed, folds (triangles) and other bifurcations (squares) marked; with ``linear`` (a
+    :class:`LinearStabilityResult`) the stationary branch on the axis and its Hopf points (circles)."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    if linear is not None:
+        v, stable = np.asarray(linear.speeds), linear.growth() <= 0
+        for k in range(len(v) - 1):
+            ax.plot(v[k:k + 2], [0, 0], "k-" if stable[k] and stable[k + 1] else "k--", lw=1.5)
+        for h in linear.hopf:
+            ax.plot(h.speed, 0, "ro", ms=6, mfc="none")
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for i, br in enumerate(branches):
+        col = colours[i % len(colours)]
+        v, a, st = br.speeds, br.amplitudes * 1e3, br.stable
+        for k in range(len(v) - 1):
+            ax.plot(v[k:k + 2], a[k:k + 2], "-" if st[k] and st[k + 1] else "--", color=col, lw=1.5,
+                    label=br.name if k == 0 else None)
+        for b in br.bifurcations:
+            ax.plot(b.speed, b.amplitude * 1e3, "^" if b.kind == "fold" else "s", color=col, ms=7)
+            ax.annotate(f"{b.kind} {b.speed:.2f}", (b.speed, b.amplitude * 1e3), fontsize=7,
+                        xytext=(4, 4), textcoords="offset points")
+    ax.set_xlabel("speed V (m/s)")
+    ax.set_ylabel(f"amplitude {observe or 'of the observed coordinate'} (mm)")
+    ax.set_title(title or "periodic branches (solid: stable, dashed: unstable)")
+    if branches:
+        ax.legend(loc="upper left", fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def plot_root_locus(linear, path: str | Path, title: str = "") -> None:
     """Real part (1/s) of the least damped eigenvalues versus speed, and their frequencies (Hz)."""
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)

@@ -154,3 +154,67 @@ def wickens_critical_speed(w: ConicalWheelsetData, ky: float, kpsi: float) -> fl
     if den <= 0:
         return float("inf")
     return float(np.sqrt(num / den))
+
+
+def periodic_orbit(rhs_at, x0: np.ndarray, T0: float, V0: float, section: int, fixed: int | None = None,
+                   rtol: float = 1e-10, atol: float = 1e-13) -> tuple[np.ndarray, float, float]:
+    """An independent periodic-orbit solver for the cross-checks (scipy only, nothing shared with the
+    Exudyn shooting): x(0) on the section x[section] = 0, x(T) = x(0), the flow by scipy's DOP853 at
+    tolerances ``rtol``/``atol``, the equations by MINPACK's hybrid method with a central-difference
+    Jacobian (steps of 1e-6 in the unknowns scaled by their start values, far above the
+    integrator's noise).
+
+    ``rhs_at(V)`` returns the right-hand side f(t, x) at speed V (m/s). With ``fixed=None`` the speed
+    is V0 and the unknowns are x (without the section entry) and T; with ``fixed=j`` the entry x[j]
+    keeps its value in ``x0`` and the speed is an unknown instead (an orbit at a given section
+    value of coordinate j, regular through a fold of the branch). Returns (x0, T s, V m/s)."""
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import root
+
+    x0 = np.asarray(x0, float).copy()
+    x0[section] = 0.0
+    free = [i for i in range(x0.size) if i != section and i != fixed]
+    scale = np.maximum(np.abs(x0), 1e-3 * np.abs(x0).max())
+
+    def unpack(w):
+        x = x0.copy()
+        x[free] = w[:len(free)] * scale[free]
+        T = w[len(free)] * T0
+        V = w[len(free) + 1] * V0 if fixed is not None else V0
+        return x, T, V
+
+    def F(w):
+        x, T, V = unpack(w)
+        sol = solve_ivp(rhs_at(V), (0.0, T), x, method="DOP853", rtol=rtol, atol=atol)
+        return (sol.y[:, -1] - x) / scale
+
+    def jac(w):
+        h = 1e-6
+        return np.column_stack([(F(w + h * e) - F(w - h * e)) / (2 * h) for e in np.eye(w.size)])
+
+    w0 = np.concatenate([x0[free] / scale[free], [1.0], [1.0] if fixed is not None else []])
+    sol = root(F, w0, jac=jac, method="hybr", options={"xtol": 1e-10})
+    # MINPACK stops with "not making good progress" once the integrator's noise floor is reached
+    if not sol.success and not np.linalg.norm(sol.fun) < 1e-8:
+        raise RuntimeError(f"reference orbit not found: {sol.message}")
+    return unpack(sol.x)
+
+
+def orbit_amplitude(rhs, x0: np.ndarray, T: float, index: int, samples: int = 2000) -> float:
+    """Half peak-to-peak (same unit as x[index]) of coordinate ``index`` over one period T (s) from
+    x0, sampled densely (scipy DOP853, tight tolerances)."""
+    from scipy.integrate import solve_ivp
+
+    t = np.linspace(0.0, T, samples + 1)
+    sol = solve_ivp(rhs, (0.0, T), x0, method="DOP853", rtol=1e-10, atol=1e-13, t_eval=t, dense_output=True)
+    y = sol.y[index]
+    # refine the extrema on the dense output
+    from scipy.optimize import minimize_scalar
+
+    ext = []
+    for k, sign in ((int(np.argmax(y)), -1.0), (int(np.argmin(y)), 1.0)):
+        lo, hi = t[max(k - 1, 0)], t[min(k + 1, samples)]
+        r = minimize_scalar(lambda s, sg=sign: sg * sol.sol(s)[index], bounds=(lo, hi), method="bounded",
+                            options={"xatol": 1e-12})
+        ext.append(sol.sol(r.x)[index])
+    return 0.5 * float(ext[0] - ext[1])

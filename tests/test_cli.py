@@ -91,6 +91,28 @@ def test_critical_command_in_a_curve(tmp_path):
     print(f"wheelset in R = 1800 m: v_lin {d['v_linear']:.2f}, v_n {d['v_nonlinear']} m/s ({d['status']})")
 
 
+def test_critical_command_by_periodic_orbits(tmp_path):
+    """``--method orbit``: the branches, their folds or ends and the diagram; the flanged Wickens case
+    gives the closed form's V_c (tests/test_orbits.py)."""
+    out = tmp_path / "orbit.json"
+    png = tmp_path / "branches.png"
+    res = runner.invoke(app, ["critical", "vehicles/cooperrider.py:wickens_a_flanged", "--method", "orbit",
+                              "--v-min", "45", "--v-max", "49", "--v-start", "48", "--seed-speeds", "48",
+                              "--disturbance", "0.012", "--orbit-step", "1e-4", "--json", str(out),
+                              "--diagram", str(png)])
+    assert res.exit_code == 0, res.output
+    assert "branch 1" in res.output and "orbits" in res.output
+    import json
+
+    d = json.loads(out.read_text())
+    assert d["method"] == "orbit" and d["status"] == "converged"
+    assert abs(d["v_nonlinear"] - 46.271) < 2e-3
+    (br,) = d["branches"]
+    assert br["orbits"] and all(o["stable"] for o in br["orbits"])
+    assert "stationary solution" in br["ends"][0]
+    assert png.stat().st_size > 1000
+
+
 WS = "vehicles/cooperrider.py:wheelset"
 BAD_INPUT = [
     (["critical", "vehicles/cooperrider.py:nosuch"], "has no vehicle 'nosuch'"),
@@ -104,6 +126,10 @@ BAD_INPUT = [
     (["critical", "vehicles/cooperrider.py:truck", "--param", "primary_vertical_damping=-5"],
      "primary_vertical_damping must be zero or positive (N s/m)"),
     (["bifurcation", WS, "--t-sustain", "-1"], "t_sustain must be zero or positive (s)"),
+    (["critical", WS, "--method", "shooting"], "--method must be continuation, ramping, sweep or orbit"),
+    (["critical", WS, "--method", "orbit", "--orbit-step", "-1"], "step must be positive (s)"),
+    (["critical", WS, "--method", "orbit", "--seed-speeds", "80,fast"], "--seed-speeds takes speeds in m/s"),
+    (["critical", WS, "--method", "orbit", "--seed-speeds", "-80"], "--seed-speeds must be positive (m/s)"),
 ]
 
 

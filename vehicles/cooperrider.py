@@ -239,13 +239,15 @@ def wickens_b() -> VehicleSpec:
                                kpsi=5.906e6, name="Wickens case B")
 
 
-def wickens_a_flanged(clearance: float = 9.1e-3, stiffness: float = 14.6e6) -> VehicleSpec:
+def wickens_a_flanged(clearance: float = 9.1e-3, stiffness: float = 14.6e6, smoothing: float = 0.0) -> VehicleSpec:
     """Case A with a flange: a lateral stop of ``stiffness`` (N/m) beyond ``clearance`` (m); the
     defaults are the classic Cooperrider flange values. Linear inside the flangeway, so nothing keeps
-    an oscillation alive below V_c: its nonlinear critical speed is V_c = 46.271 m/s too."""
+    an oscillation alive below V_c: its nonlinear critical speed is V_c = 46.271 m/s too.
+    ``smoothing`` (m): a smooth stop (see :class:`BumpStop`), no longer linear inside the flangeway."""
     veh = wickens_a()
     ws = veh.bodies[0]
-    flange = BumpStop("flange", "ground", ws.name, ws.position, "y", clearance=clearance, stiffness=stiffness)
+    flange = BumpStop("flange", "ground", ws.name, ws.position, "y", clearance=clearance, stiffness=stiffness,
+                      smoothing=smoothing)
     return replace(veh, name="Wickens case A with flange", suspensions=veh.suspensions + (flange,))
 
 

@@ -47,8 +47,9 @@ def flow(model: Model, state: np.ndarray, t_end: float, speed: float, steps: int
     0.001 s whatever the step count). ``"implicit"``: generalized-alpha (spectral radius 0.9, as
     :func:`simulate`) with full Newton iterations to the relative/absolute tolerance ``newton_tol``
     (tight, so the end state does not depend on how many iterations a step took; about 3 times
-    slower than RK44 at the same step on the truck). ``record``: number of output intervals over the run at which all coordinates are kept
-    (0: none, the end state only). A wheelset leaving its contact table ends the run as ``derailed``.
+    slower than RK44 at the same step on the truck). ``record``: number of output intervals over
+    the run at which all coordinates are kept (0: none, the end state only). A wheelset leaving its
+    contact table ends the run as ``derailed``.
     """
     if not (t_end > 0 and np.isfinite(t_end)):
         raise ValueError(f"t_end must be positive (s), got {t_end}")

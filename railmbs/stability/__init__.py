@@ -1,4 +1,4 @@
-"""Critical speeds: linear (Hopf, eigenvalues) and nonlinear (ramping, continuation, sweeps)."""
+"""Critical speeds: linear (Hopf, eigenvalues) and nonlinear (periodic orbits, ramping, continuation, sweeps)."""
 
 from .acceptance import AcceptanceSpeedResult, acceptance_speed
 from .bifurcation import BifurcationDiagram, bifurcation_diagram
@@ -11,7 +11,10 @@ from .nonlinear import (
     disturbed_everywhere,
     nonlinear_critical_speed,
 )
+from .orbit import Bifurcation, Branch, OrbitOptions, OrbitSearch, orbit_search
+from .shooting import OrbitPoint, OrbitProblem, ShootingOptions
 
-__all__ = ["AcceptanceSpeedResult", "BifurcationDiagram", "METHODS", "acceptance_speed", "bifurcation_diagram",
-            "CriticalSpeedOptions", "CriticalSpeedResult", "HopfPoint", "LinearStabilityResult",
-           "classify", "disturbed_everywhere", "linear_critical_speed", "nonlinear_critical_speed"]
+__all__ = ["METHODS", "AcceptanceSpeedResult", "Bifurcation", "BifurcationDiagram", "Branch", "CriticalSpeedOptions",
+           "CriticalSpeedResult", "HopfPoint", "LinearStabilityResult", "OrbitOptions", "OrbitPoint", "OrbitProblem",
+           "OrbitSearch", "ShootingOptions", "acceptance_speed", "bifurcation_diagram", "classify",
+           "disturbed_everywhere", "linear_critical_speed", "nonlinear_critical_speed", "orbit_search"]

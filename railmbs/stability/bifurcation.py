@@ -9,7 +9,7 @@ import numpy as np
 
 from ..engine import Model
 from .linear import NEUTRAL, LinearStabilityResult, linear_critical_speed
-from .nonlinear import CriticalSpeedOptions, CriticalSpeedResult, _observed, _Runner, _start_hunting
+from .runs import CriticalSpeedOptions, CriticalSpeedResult, _observed, _Runner, _start_hunting
 
 
 @dataclass

@@ -31,12 +31,13 @@ disagree: grazing or a contact jump) gives no speed of its own; the result's sta
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..engine import Model
 from ..engine.flow import flow
+from .runs import CriticalSpeedOptions, disturbed_everywhere
 from .shooting import OrbitPoint, OrbitProblem, ShootingOptions, SolveError, section_crossings
 
 FOLD_TANGENT = 1e-3  # |dV/ds| (scaled) one side of a fold must exceed
@@ -160,8 +161,7 @@ def seed_from_run(prob: OrbitProblem, V: float, x0: np.ndarray, t_run: float, th
     section at the last maximum of the observed coordinate, or a reason string when the motion
     died out, did not oscillate through the section twice, or the run did not complete."""
     m = prob.model
-    out = max(1e-3, prob.opt.step)
-    res = flow(m, x0, t_run, V, prob.steps(t_run), prob.opt.solver, record=int(round(t_run / out)))
+    res = flow(m, x0, t_run, V, prob.steps(t_run), prob.opt.solver, record=prob.steps(t_run))
     prob.runs += 1
     prob.simulated += t_run
     if res.status != "completed":
@@ -178,9 +178,10 @@ def seed_from_run(prob: OrbitProblem, V: float, x0: np.ndarray, t_run: float, th
     amp = 0.5 * float(np.ptp(y[last]))
     if amp < threshold:
         return f"the motion died out in the seeding run at {V:.2f} m/s (amplitude {amp * 1e3:.3f} mm)"
-    xs = (1 - w[-1]) * np.concatenate([res.q[k[-1]], res.v[k[-1]]]) + w[-1] * np.concatenate(
-        [res.q[k[-1] + 1], res.v[k[-1] + 1]])
-    z = prob.reduce(xs)
+    # the recorded state nearest the crossing (every step is recorded; interpolating between states
+    # across a flange contact would start the shooting with a penetration that is not on any orbit)
+    kk = k[-1] + (1 if w[-1] > 0.5 else 0)
+    z = prob.reduce(np.concatenate([res.q[kk], res.v[kk]]))
     z[prob.k] = 0.0
     return z, T, amp
 
@@ -205,39 +206,93 @@ def solve_at_speed(prob: OrbitProblem, z: np.ndarray, T: float, V: float) -> Orb
 
 
 # --- continuation -----------------------------------------------------------------------------------
+def _step(prob: OrbitProblem, p: OrbitPoint, tau: np.ndarray, step: float):
+    """One predictor-corrector step of arclength ``step`` from orbit p along ``tau``: (orbit, secant,
+    Newton iterations); raises SolveError."""
+    N = prob.steps(p.period)
+    u, it = prob.correct(p.u + step * tau, p.jacobian, tau, N)
+    secant = u - p.u
+    if secant @ tau < 0.5 * step or np.linalg.norm(secant) > 2.0 * step:
+        raise SolveError("the corrector left the predicted neighbourhood (another branch?)")
+    return prob.evaluate(u, N, it, tangent_hint=tau), secant, it
+
+
+STEP_OVER = (2.0, 4.0, 8.0)  # multiples of the last good step tried across a non-smooth point
+BRIDGE_DV = (0.5, 1.0, 2.0)  # m/s: speed changes tried by a run from the last orbit across a non-smooth point
+
+
+def _bridge(prob: OrbitProblem, p: OrbitPoint, tau: np.ndarray, opt: OrbitOptions) -> OrbitPoint | None:
+    """Across a non-smooth point of a stable branch: a run at a speed a little further along (from the
+    last orbit's state, ``seed_time`` long) settles on the branch beyond, and Newton's method at that
+    speed gives its orbit. Accepted when its amplitude is within 20 % of the last orbit's. Only from
+    orbits that are stable or whose stability the multipliers cannot tell (a run leaves an unstable
+    orbit)."""
+    if p.reliable and not p.stable:
+        return None
+    sign = 1.0 if tau[-1] > 0 else -1.0
+    for dv in BRIDGE_DV:
+        V = p.speed + sign * dv
+        seed = seed_from_run(prob, V, p.state, opt.seed_time, opt.decay_threshold)
+        if isinstance(seed, str):
+            continue
+        try:
+            q = solve_at_speed(prob, *seed[:2], V)
+        except SolveError:
+            continue
+        if abs(q.amplitude - p.amplitude) < 0.2 * p.amplitude:
+            return q
+    return None
+
+
 def _follow(prob: OrbitProblem, p0: OrbitPoint, direction: float, opt: OrbitOptions, progress=None):
     """Continue from orbit p0 towards decreasing (``direction`` -1) or increasing speed first.
     Predictor: the tangent at p0, then the secant of the last two orbits (it needs no accurate
-    monodromy matrix); corrector on the hyperplane normal to it. Returns (points after p0, stop
-    reason, status)."""
+    monodromy matrix); corrector on the hyperplane normal to it. Where the corrector fails even at
+    the smallest step (the flow map is not smooth there: an orbit grazing a contact jump or a
+    flange), larger steps (``STEP_OVER`` times the last good one) try to reach the smooth part beyond;
+    the orbit found there carries a note, and the gap becomes a ``non-smooth`` bifurcation of the
+    branch. Returns (points after p0, stop reason, status)."""
     tau = p0.tangent if p0.tangent[-1] * direction > 0 else -p0.tangent
-    pts, p, ds = [], p0, opt.ds
+    pts, p, ds, good = [], p0, opt.ds, opt.ds
     v_min, v_max = opt.v_min, opt.v_max
     eq = prob.reduce(prob.template)[prob.j]  # the observed coordinate in the stationary state
     while len(pts) < opt.max_points:
         cap = opt.max_dv / (abs(tau[-1]) * prob.opt.speed_scale) if abs(tau[-1]) > 1e-12 else np.inf
-        step = min(ds, cap)
-        N = prob.steps(p.period)
-        u_pred = p.u + step * tau
+        note = ""
         try:
-            u, it = prob.correct(u_pred, p.jacobian, tau, N)
-            secant = u - p.u
-            if secant @ tau < 0.5 * step or np.linalg.norm(secant) > 2.0 * step:
-                raise SolveError("the corrector left the predicted neighbourhood (another branch?)")
-            q = prob.evaluate(u, N, it, tangent_hint=tau)
+            q, secant, it = _step(prob, p, tau, min(ds, cap))
         except SolveError as exc:
             if exc.status in ("derailed", "failed") and ds <= 2 * opt.ds_min:
                 return pts, f"a run ended {exc.status} near {p.speed:.2f} m/s: {exc}", exc.status
             ds *= 0.5
-            if ds < opt.ds_min:
-                return pts, f"the corrector failed near {p.speed:.2f} m/s at the smallest step: {exc}", "failed"
-            continue
+            if ds >= opt.ds_min:
+                continue
+            q = None
+            for mult in STEP_OVER:
+                try:
+                    q, secant, it = _step(prob, p, tau, mult * good)
+                    note = (f"stepped over a non-smooth point after {p.speed:.3f} m/s (the corrector failed at the "
+                            f"smallest step: {exc})")
+                    break
+                except SolveError:
+                    continue
+            if q is None:
+                q = _bridge(prob, p, tau, opt)
+                if q is None:
+                    return pts, f"the corrector failed near {p.speed:.2f} m/s at the smallest step: {exc}", "failed"
+                note = (f"bridged a non-smooth point after {p.speed:.3f} m/s by a run at {q.speed:.3f} m/s (the "
+                        f"corrector failed at the smallest step: {exc})")
+                secant = q.u - p.u
+                it = 0
+            ds = good
+        q.note = note
         pts.append(q)
         if progress is not None:
             progress(q)
         tau = secant / np.linalg.norm(secant)
         p = q
-        ds = min(ds * 1.5, opt.ds_max) if it <= 4 else ds * 0.7 if it >= 7 else ds
+        good = min(ds, cap)
+        ds = min(ds * 1.5, opt.ds_max) if it <= 5 else ds * 0.7 if it >= 8 else ds
         if q.amplitude < opt.min_amplitude or (q.section_value - eq) * (pts[-2].section_value - eq if len(pts) > 1
                                                                        else p0.section_value - eq) < 0:
             # shrunk to, or passed through, the stationary solution (the section value changed sign)
@@ -262,6 +317,13 @@ def continue_branch(prob: OrbitProblem, p0: OrbitPoint, opt: OrbitOptions, name:
     bad = [s for s in (st_down, st_up) if s != "converged"]
     br.status = bad[0] if bad else "converged"
     br.message = f"low end: {why_down}; high end: {why_up}"
+    for i, q in enumerate(pts):
+        if q.note:  # the gap lies between q and its neighbour towards p0
+            i0 = i if i < len(down) else i - 1
+            a_, b_ = pts[i0], pts[i0 + 1]
+            br.bifurcations.append(Bifurcation("non-smooth", 0.5 * (a_.speed + b_.speed), 0.5 * (a_.period + b_.period),
+                                               0.5 * (a_.amplitude + b_.amplitude), np.array([]), i0,
+                                               "skipped: " + q.note, False))
     locate_bifurcations(prob, br, opt)
     infer_stability(br, len(down), seed_stable)
     return br
@@ -358,13 +420,21 @@ def locate_fold(prob: OrbitProblem, pts: list, k: int, opt: OrbitOptions) -> tup
         v_prev = V
     if best is None:
         return None, "no parabola through the turning orbits"
-    return prob.evaluate(best[0], N, best[1]), "newton"
+    fine = prob.steps(pts[k].period) if prob.opt.fold_step is None else \
+        max(1, int(np.ceil(prob.unpack(best[0])[1] / prob.opt.fold_step)))
+    return prob.evaluate(best[0], N, best[1], monodromy_steps=fine), "newton"
 
 
 def locate_bifurcations(prob: OrbitProblem, br: Branch, opt: OrbitOptions) -> None:
     pts = br.points
+    gaps = {b.index for b in br.bifurcations if b.kind == "non-smooth"}
     for k in range(1, len(pts) - 1):
         if _turns(pts, k, prob.opt.speed_scale):
+            if gaps & {k - 1, k}:
+                p = pts[k]
+                br.bifurcations.append(Bifurcation("fold", p.speed, p.period, p.amplitude, p.multipliers, k,
+                                                   "at the turning orbit, next to a non-smooth gap", False))
+                continue
             pf, how = locate_fold(prob, pts, k, opt)
             if pf is not None:
                 # the fold lies between orbits k - 1 and k, or between k and k + 1: by its section value
@@ -460,14 +530,10 @@ def orbit_search(model: Model, v_start: float, options: OrbitOptions | None = No
     ``seeds``: further seeds as (speed m/s, full state) pairs, e.g. states of earlier runs.
     ``progress(orbit)`` is called after every orbit."""
     opt = options or OrbitOptions()
-    from .nonlinear import disturbed_everywhere
-
     v_lo = opt.v_min if opt.v_min is not None else 0.3 * v_start
     v_hi = opt.v_max if opt.v_max is not None else 1.3 * v_start
     if not v_lo < v_start <= v_hi:
         raise ValueError(f"v_start = {v_start} m/s must lie in the speed range ({v_lo}, {v_hi}] m/s")
-    from dataclasses import replace
-
     opt = replace(opt, v_min=v_lo, v_max=v_hi)
     speeds = opt.seed_speeds or tuple(v for v in (v_start, 0.85 * v_start, 0.7 * v_start, 0.55 * v_start)
                                       if v >= v_lo)
@@ -522,3 +588,13 @@ def orbit_search(model: Model, v_start: float, options: OrbitOptions | None = No
         msg += (". The end of the stable part is not a located fold on reliable orbits, so this speed is not "
                 "a fold of the periodic branch")
     return OrbitSearch(branches, float(v), status, msg, log, runs, sim)
+
+
+def orbit_options_from(options: CriticalSpeedOptions, v_start: float) -> OrbitOptions:
+    """The orbit method's options from the run-based ones: seeding runs of ``t_run`` (s) from
+    ``disturbance`` (m; ``extended``: 0.5, 1 and 1.5 times it, both signs), decay threshold, and the
+    speed range [v_min, 1.3 v_start] (m/s)."""
+    d = options.disturbance
+    amps = (0.5 * d, d, 1.5 * d, -0.5 * d, -d, -1.5 * d) if options.extended else (d,)
+    return OrbitOptions(seed_amplitudes=amps, seed_time=options.t_run, decay_threshold=options.decay_threshold,
+                        v_min=options.v_min, v_max=1.3 * v_start)

@@ -56,10 +56,13 @@ class ShootingOptions:
     residuals; speed_scale: m/s, the same for the speed; fd_step: the finite-difference step in
     scaled units (1e-6: 1 nm at a 1 mm length scale); tol: Newton tolerance in scaled units (on the
     residual and on the last correction); max_newton: Newton iterations per solve; kink_tol:
-    largest relative difference between the forward and backward difference monodromy matrices for
-    which the multipliers count as reliable; monodromy_tol: largest monodromy error
-    |M f - f| / |f| (f the flow direction, which M must map onto itself) for which they count as
-    reliable; neutral: 1/s, Floquet exponents ln|mu| / T with
+    largest difference between a column of the forward and of the backward difference monodromy
+    matrix, relative to the matrix's norm, for which the multipliers count as reliable;
+    monodromy_tol: largest monodromy error |M f - f| / |f| (f the flow direction, which M must map
+    onto itself) for which they count as reliable; fold_step: s, a finer integration step for the
+    monodromy matrix of located folds (default: ``step``): with contact tables the monodromy matrix
+    converges more slowly in the step than the orbits (the steps must be short against the table
+    spacing travelled, see docs/ARCHITECTURE.md); neutral: 1/s, Floquet exponents ln|mu| / T with
     absolute value below this count as neutral, neither stable nor unstable; record: output
     intervals per period for the amplitude of an orbit.
     """
@@ -71,17 +74,22 @@ class ShootingOptions:
     fd_step: float = 1e-6
     tol: float = SCALED_TOL
     max_newton: int = 10
-    kink_tol: float = 1e-2
+    kink_tol: float = 1e-3
     monodromy_tol: float = 1e-2
+    fold_step: float | None = None
     neutral: float = 1e-4
     record: int = 200
 
     def __post_init__(self) -> None:
         if self.solver not in FLOW_SOLVERS:
             raise ValueError(f"solver must be one of {FLOW_SOLVERS}, got {self.solver!r}")
-        for name in ("step", "length_scale", "speed_scale", "fd_step", "tol", "kink_tol", "monodromy_tol"):
+        units = {"step": "s", "length_scale": "m", "speed_scale": "m/s", "fd_step": "scaled", "tol": "scaled",
+                 "kink_tol": "relative", "monodromy_tol": "relative"}
+        for name, unit in units.items():
             if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+                raise ValueError(f"{name} must be positive ({unit}), got {getattr(self, name)}")
+        if self.fold_step is not None and not self.fold_step > 0:
+            raise ValueError(f"fold_step must be positive (s), got {self.fold_step}")
         if self.max_newton < 1 or self.record < 8:
             raise ValueError("max_newton must be at least 1 and record at least 8")
 
@@ -98,7 +106,8 @@ class OrbitPoint:
     circle beyond the neutral band; see ``stability``), ``reliable`` (kink and monodromy error below
     their tolerances), ``stability``: ``"multipliers"`` when ``stable`` comes from reliable
     multipliers, ``"inferred"`` when it was carried along the branch from reliable orbits or the
-    seeding run, changing at folds (set by the continuation), ``tangent`` (unit
+    seeding run, changing at folds (set by the continuation), ``note``: set where the
+    continuation stepped over a non-smooth point to reach this orbit, ``tangent`` (unit
     tangent of the branch in scaled unknowns, last entry the speed), ``newton`` (iterations of the
     solve), ``section_value`` (m, observed coordinate on the section)."""
 
@@ -116,6 +125,7 @@ class OrbitPoint:
     newton: int = 0
     monodromy_error: float = 0.0
     stability: str = "multipliers"
+    note: str = ""
     u: np.ndarray = field(default=None, repr=False)
     jacobian: np.ndarray = field(default=None, repr=False)
 
@@ -133,7 +143,8 @@ class OrbitPoint:
         return {"speed_m_s": float(self.speed), "period_s": float(self.period), "amplitude_m": float(self.amplitude),
                 "stable": bool(self.stable), "stability": self.stability, "reliable": bool(self.reliable),
                 "kink": float(self.kink), "monodromy_error": float(self.monodromy_error),
-                "trivial_multiplier": [float(np.real(self.trivial_multiplier)), float(np.imag(self.trivial_multiplier))],
+                "trivial_multiplier": [float(np.real(self.trivial_multiplier)),
+                                       float(np.imag(self.trivial_multiplier))],
                 "largest_multipliers": [[float(m.real), float(m.imag)] for m in mu[:4]]}
 
 
@@ -248,7 +259,8 @@ class OrbitProblem:
             Mf[:, i] = (zp - zT) / d[i]
             Mb[:, i] = (zT - zm) / d[i]
         M = 0.5 * (Mf + Mb)
-        kink = float(np.linalg.norm(Mf - Mb) / max(np.linalg.norm(M), 1e-300))
+        # the largest column difference, relative to the matrix: a kink in one direction is not diluted
+        kink = float(np.linalg.norm(Mf - Mb, axis=0).max() / max(np.linalg.norm(M, 2), 1e-300))
         f_end = self.vector_field(zT, V)
         # the period and speed columns by differences of the same discrete map (same number of steps:
         # the step changes with T, and the discretisation error with it, so dP/dT is not exactly f)
@@ -295,10 +307,11 @@ class OrbitProblem:
         raise SolveError(f"Newton did not converge in {self.opt.max_newton} iterations (scaled residual "
                          f"{np.linalg.norm(G):.3g}, last correction {np.linalg.norm(du):.3g})", last=u)
 
-    def evaluate(self, u: np.ndarray, steps: int, newton: int = 0, tangent_hint: np.ndarray | None = None
-                 ) -> OrbitPoint:
-        """The orbit at converged unknowns ``u``: Jacobian, multipliers, amplitude, tangent."""
-        J, M, f_end, zT, kink = self.jacobian(u, steps)
+    def evaluate(self, u: np.ndarray, steps: int, newton: int = 0, tangent_hint: np.ndarray | None = None,
+                 monodromy_steps: int | None = None) -> OrbitPoint:
+        """The orbit at converged unknowns ``u``: Jacobian, multipliers, amplitude, tangent; the
+        monodromy matrix from runs of ``monodromy_steps`` steps (default ``steps``)."""
+        J, M, f_end, zT, kink = self.jacobian(u, monodromy_steps or steps)
         z, T, V = self.unpack(u)
         mu_all, vecs = np.linalg.eig(M)
         # the trivial multiplier: the eigenvector closest to the flow direction
@@ -312,8 +325,7 @@ class OrbitProblem:
         growth = np.log(np.abs(mu)) / T
         stable = bool(np.all(growth <= self.opt.neutral))
         _, rec = self.propagate(z, T, V, steps, record=self.opt.record)
-        y = rec.q[:, self.model.index(self.observe)]
-        amp = 0.5 * float(np.ptp(y))
+        amp = half_range(rec.q[:, self.model.index(self.observe)])
         tangent = null_vector(J, tangent_hint)
         err = float(np.linalg.norm((M @ f_end - f_end) / self.scale) / np.linalg.norm(f_end / self.scale))
         reliable = kink < self.opt.kink_tol and err < self.opt.monodromy_tol
@@ -338,3 +350,19 @@ def section_crossings(t: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Indices k where the velocity ``v`` passes from positive to non-positive between k and k + 1
     (maxima of the observed coordinate)."""
     return np.flatnonzero((v[:-1] > 0) & (v[1:] <= 0))
+
+
+def _vertex(y: np.ndarray, k: int) -> float:
+    """Extreme value of the parabola through y[k-1], y[k], y[k+1] (samples equally spaced)."""
+    if k <= 0 or k >= y.size - 1:
+        return float(y[k])
+    a, b, c = y[k - 1], y[k], y[k + 1]
+    den = a - 2 * b + c
+    return float(b - (c - a) ** 2 / (8 * den)) if den != 0 else float(b)
+
+
+def half_range(y: np.ndarray) -> float:
+    """Half peak-to-peak of equally spaced samples of one period, the extrema refined by parabolas
+    (error of order (2 pi / samples)^3 instead of ^2 for plain samples)."""
+    y = np.asarray(y, float)
+    return 0.5 * (_vertex(y, int(np.argmax(y))) - _vertex(y, int(np.argmin(y))))

@@ -12,6 +12,7 @@ gyroscopic terms), so no body ever turns through large angles.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -200,7 +201,10 @@ def _axis(name: str, axis) -> int:
 class BumpStop:
     """A stop acting along one vehicle ``axis`` between two bodies: no force while the relative
     displacement of the points stays within +-``clearance`` (m), then ``stiffness`` (N/m) on the
-    excess, with ``damping`` (N s/m) while in contact."""
+    excess, with ``damping`` (N s/m) while in contact. ``smoothing`` (m, default 0: the sharp
+    stop): the excess is replaced by s ln(1 + exp(excess / s)) on either side, a stop whose
+    stiffness rises over a few s instead of at once (infinitely differentiable: no kink in the
+    vector field for the periodic-orbit solver; damping is left out when smoothing)."""
 
     name: str
     body_a: str
@@ -211,16 +215,24 @@ class BumpStop:
     stiffness: float
     damping: float = 0.0
     point_b: tuple[float, float, float] | None = None
+    smoothing: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "axis", "xyz"[_axis(self.name, self.axis)])
         _finite(f"{self.name}.clearance", self.clearance, "m", nonneg=True)
         _finite(f"{self.name}.stiffness", self.stiffness, "N/m", positive=True)
         _finite(f"{self.name}.damping", self.damping, "N s/m", nonneg=True)
+        _finite(f"{self.name}.smoothing", self.smoothing, "m", nonneg=True)
         _set_points(self)
 
     def force(self, d: float, v: float) -> float:
         """Force on ``body_b`` (N) along the axis for relative displacement d (m) and velocity v (m/s)."""
+        if self.smoothing > 0:
+            s = self.smoothing
+            up, down = (d - self.clearance) / s, (-d - self.clearance) / s
+            # s ln(1 + e^x), evaluated without overflow
+            soft = [s * (x + math.log1p(math.exp(-x))) if x > 0 else s * math.log1p(math.exp(x)) for x in (up, down)]
+            return -self.stiffness * (soft[0] - soft[1])
         excess = abs(d) - self.clearance
         if excess <= 0:
             return 0.0

@@ -1,0 +1,40 @@
+"""Continuation: a series of runs at decreasing speeds, each starting from the final state of the
+last; once the hunting dies out, bisection between the last hunting and the first decayed speed
+(always restarting from the hunting state) down to ``resolution``."""
+
+from __future__ import annotations
+
+from .runs import _bisect, _Runner, _start_hunting
+
+
+def _continuation(r: _Runner, v_start: float) -> None:
+    x = _start_hunting(r, v_start)
+    if x is None:
+        return
+    v_hi, x_hi = v_start, x
+    v = v_start
+    while True:
+        v = v - r.opt.speed_step
+        if v < r.opt.v_min:
+            r.res.status = "not_found"
+            r.res.message = f"hunting persists down to v_min = {r.opt.v_min} m/s"
+            r.res.v_nonlinear = float(v_hi)
+            return
+        st, amp, x, _ = r.run(v, x_hi, "continuation")
+        if st in ("derailed", "failed"):
+            r.res.status, r.res.message = st, f"run at {v:.2f} m/s ended {st}"
+            return
+        if st != "hunting":
+            break
+        v_hi, x_hi = v, x
+    latest = [x_hi]
+
+    def hunts(vv):
+        st, _, xx, _ = r.run(vv, latest[0], "bisection")
+        if st == "hunting":
+            latest[0] = xx  # restart from the lowest hunting state found
+        return st
+
+    _bisect(r, v, v_hi, hunts, "stable hunting")
+
+

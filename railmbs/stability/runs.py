@@ -1,0 +1,300 @@
+"""The shared parts of the run-based critical-speed methods: options, result, the run classifier and
+the runner that extends, confirms and sustains runs at constant speed.
+
+Each run is classified from the observed coordinate (default: lateral displacement of the first
+wheelset) over the second half of the run: ``decayed`` (amplitude below ``decay_threshold``),
+``hunting`` (amplitude kept within ``steady_tolerance``, 5 %, between the two quarters),
+``growing``/``decaying`` (run extended, up to ``max_extensions`` times; still decaying then
+counts as not hunting: ``decayed``, or ``still decaying`` while its amplitude is above ten times the
+threshold, which the result's message counts), or the run's own ``derailed``/``failed`` status.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..engine import Model, simulate
+from ..engine.solve import SOLVERS
+
+IMPLICIT_STEP = 2.5e-4  # s, implicit solver's default fixed step
+SUSTAIN_FRACTION = 0.5  # of its amplitude a hunting run must keep over t_sustain
+
+RAMP_REFINE = ("hold", "extrapolate")
+
+
+@dataclass(frozen=True)
+class CriticalSpeedOptions:
+    """Options with their units (documented defaults).
+
+    resolution: m/s (bisection width); speed_step: m/s (coarse continuation and sweep step);
+    t_run: s per run; decay_threshold: m; steady_tolerance: the relative change of amplitude
+    between the last two quarters of a run that still counts as a sustained oscillation (see
+    :func:`classify`); confirm_runs: further runs that must keep a hunting amplitude within
+    ``steady_tolerance`` of the run before (0: one run decides; 1 also compares whole runs, t_run
+    apart, and so tells 4 times slower decays from a limit cycle); t_sustain: s, the simulated time
+    over which a run classified as hunting is continued and must keep at least half its amplitude
+    (0: off); near a fold of the periodic branch the motion lingers for a while before it collapses
+    (lingering times grow as (v_fold - V)^(-1/2)), and runs shorter than that lingering count such
+    speeds as hunting; rtol, atol: integrator
+    tolerances; ramp_rates: m/s^2 (negative); disturbance: m (lateral displacement of every body
+    for sweeps and the first run);
+    ramp_refine: ``"hold"`` or ``"extrapolate"`` (see the module docstring); ramp_record: m/s, the
+    speed interval at which a ramp's states are kept for the holds;
+    max_extensions: how often a run that is still growing or decaying is extended; v_min: m/s, the
+    lowest speed searched; extended: sweep with more initial conditions; solver: ``"dopri5"``
+    (adaptive, rtol/atol) or ``"implicit"`` (generalized-alpha with the fixed step ``step``, s; see
+    :func:`railmbs.engine.simulate`); ``step`` defaults to 0.01 s (DOPRI5's step cap) and 2.5e-4 s
+    (implicit, the step validated on the Cooperrider truck).
+    """
+
+    resolution: float = 0.1
+    speed_step: float = 5.0
+    t_run: float = 4.0
+    decay_threshold: float = 1e-4
+    steady_tolerance: float = 0.05
+    confirm_runs: int = 0
+    t_sustain: float = 0.0
+    rtol: float = 1e-6
+    atol: float = 1e-8
+    ramp_rates: tuple[float, ...] = (-2.0, -1.0)
+    ramp_refine: str = "hold"
+    ramp_record: float = 0.25
+    disturbance: float = 4.5e-3
+    max_extensions: int = 2
+    v_min: float = 5.0
+    extended: bool = False
+    solver: str = "dopri5"
+    step: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.resolution <= 0:
+            raise ValueError(f"resolution must be positive (m/s), got {self.resolution}")
+        if self.speed_step <= 0:
+            raise ValueError(f"speed_step must be positive (m/s), got {self.speed_step}")
+        if self.confirm_runs < 0 or self.confirm_runs > self.max_extensions:
+            raise ValueError(f"confirm_runs must lie in [0, max_extensions = {self.max_extensions}], "
+                             f"got {self.confirm_runs}")
+        if not 0 < self.steady_tolerance < 1:
+            raise ValueError(f"steady_tolerance must lie in (0, 1) (relative), got {self.steady_tolerance}")
+        if not self.decay_threshold > 0:
+            raise ValueError(f"decay_threshold must be positive (m), got {self.decay_threshold}")
+        if self.t_sustain < 0:
+            raise ValueError(f"t_sustain must be zero or positive (s), got {self.t_sustain}")
+        if self.t_run <= 0:
+            raise ValueError(f"t_run must be positive (s), got {self.t_run}")
+        if self.solver not in SOLVERS:
+            raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
+        if self.step is not None and self.step <= 0:
+            raise ValueError(f"step must be positive (s), got {self.step}")
+        if self.ramp_refine not in RAMP_REFINE:
+            raise ValueError(f"ramp_refine must be one of {RAMP_REFINE}, got {self.ramp_refine!r}")
+        if self.ramp_record <= 0:
+            raise ValueError(f"ramp_record must be positive (m/s), got {self.ramp_record}")
+        least = 2 if self.ramp_refine == "extrapolate" else 1
+        if len(self.ramp_rates) < least or len(set(self.ramp_rates)) != len(self.ramp_rates):
+            raise ValueError(f"ramp_rates needs at least {least} different deceleration(s) (m/s^2) for "
+                             f"ramp_refine={self.ramp_refine!r}, got {self.ramp_rates}")
+        if any(r >= 0 for r in self.ramp_rates):
+            raise ValueError(f"ramp_rates must be negative decelerations (m/s^2), got {self.ramp_rates}")
+
+
+    def integrator(self) -> dict:
+        """Keyword arguments of :func:`simulate` for one run."""
+        return {"rtol": self.rtol, "atol": self.atol, "output_step": 0.005, "solver": self.solver,
+                "max_step": self.step or (IMPLICIT_STEP if self.solver == "implicit" else 0.01)}
+
+
+@dataclass
+class CriticalSpeedResult:
+    """Outcome of :func:`nonlinear_critical_speed`.
+
+    ``v_nonlinear`` and ``v_linear`` in m/s (nan when not found); ``speeds``/``amplitudes`` (m/s, m)
+    and ``states`` of every run (of every orbit for ``orbit``); ``status``: ``converged``,
+    ``not_found``, ``derailed``, ``failed`` or (``orbit``) ``unreliable``; ``message``; ``run``: the
+    full run description; ``versions`` of railmbs and Exudyn; ``branches``: the periodic branches
+    of ``orbit`` (:class:`~railmbs.stability.orbit.Branch`).
+    """
+
+    v_nonlinear: float
+    v_linear: float
+    method: str
+    resolution: float
+    speeds: list = field(default_factory=list)
+    amplitudes: list = field(default_factory=list)
+    states: list = field(default_factory=list)
+    status: str = "not_found"
+    message: str = ""
+    run: dict = field(default_factory=dict)
+    versions: dict = field(default_factory=dict)
+    branches: list = field(default_factory=list)
+
+    @property
+    def success(self) -> bool:
+        return self.status == "converged"
+
+    def to_dict(self) -> dict:
+        branches = [b.summary() for b in self.branches]
+        d = asdict(replace(self, branches=[]))
+        d["branches"] = branches
+        for k in ("v_nonlinear", "v_linear"):
+            d[k] = None if not math.isfinite(d[k]) else d[k]
+        return d
+
+    def to_json(self, path: str | Path) -> None:
+        Path(path).write_text(json.dumps(self.to_dict(), indent=2, default=float))
+
+    def to_csv(self, path: str | Path) -> None:
+        with open(path, "w") as fh:
+            fh.write(f"# railmbs {__version__} critical speed ({self.method}): v_nonlinear "
+                     f"{self.v_nonlinear} m/s, v_linear {self.v_linear} m/s, status {self.status}\n")
+            fh.write("speed_m_s,amplitude_m,state\n")
+            for v, a, s in zip(self.speeds, self.amplitudes, self.states, strict=True):
+                fh.write(f"{v:.6g},{a:.6g},{s}\n")
+
+
+def _observed(model: Model, observe: str | None) -> str:
+    if observe is not None:
+        model.index(observe)
+        return observe
+    ws = model.vehicle.wheelsets[0]
+    return f"{ws.name}.y"
+
+
+def classify(traj, observe: str, threshold: float, steady_tolerance: float = 0.05) -> tuple[str, float]:
+    """Classify a run from the observed coordinate's last half: returns (state, amplitude in m).
+
+    With a1, a2 the half-peak-to-peak amplitudes of its two quarters: ``decayed`` if a2 is below
+    ``threshold`` (m), ``growing``/``decaying`` if a2 differs from a1 by more than the relative
+    ``steady_tolerance``, otherwise ``hunting``. The slowest envelope rate told from a limit cycle is
+    therefore about ln(1 + steady_tolerance) / (t_run / 4) (1/s): lengthen the runs for motions
+    that decay slowly (near a fold or a supercritical Hopf point)."""
+    if traj.status != "completed":
+        return traj.status, float("nan")
+    y = traj[observe]
+    half = y[len(y) // 2:]
+    if half.size < 4:
+        return "failed", float("nan")
+    q1, q2 = np.array_split(half, 2)
+    a1 = 0.5 * float(np.ptp(q1))
+    a2 = 0.5 * float(np.ptp(q2))
+    if a2 < threshold:
+        return "decayed", a2
+    if a2 > (1 + steady_tolerance) * a1:
+        return "growing", a2
+    if a2 < (1 - steady_tolerance) * a1:
+        return "decaying", a2
+    return "hunting", a2
+
+
+def disturbed_everywhere(model: Model, amplitude: float) -> np.ndarray:
+    """Steady state with every body's lateral coordinate (if free) displaced by ``amplitude`` (m).
+
+    A wheelset free in z and roll (elastic contact) is moved along the rails: its height and roll
+    change as the table's rigid contact does, so the disturbance does not start with an impact."""
+    x = model.state_vector()
+    free = set(model.free)
+    for b in model.vehicle.bodies:
+        i = model.index(f"{b.name}.y")
+        if i not in free:
+            continue
+        el = model.elements.get(b.name)
+        iz, ir = model.index(f"{b.name}.z"), model.index(f"{b.name}.roll")
+        if el is not None and iz in free and ir in free:
+            y0 = el.relative_y(0.0, x[i])
+            (z0, r0), (z1, r1) = el.rigid_contact(y0), el.rigid_contact(y0 + amplitude)
+            x[iz] += z1 - z0
+            x[ir] += r1 - r0
+        x[i] += amplitude
+    return x
+
+
+class _Runner:
+    def __init__(self, model: Model, observe: str, opt: CriticalSpeedOptions, result: CriticalSpeedResult,
+                 progress=None):
+        self.model, self.observe, self.opt, self.res, self.progress = model, observe, opt, result, progress
+
+    def run(self, v: float, state: np.ndarray, tag: str = ""):
+        """Run at speed v from state, extending while the motion still grows or decays."""
+        x = state
+        confirmed, previous, elapsed = 0, None, 0.0
+        for _ in range(self.opt.max_extensions + 1):
+            tr = simulate(self.model, self.opt.t_run, x, speed=v, **self.opt.integrator())
+            self.res.run["simulated_s"] = self.res.run.get("simulated_s", 0.0) + float(tr.t[-1])
+            elapsed += float(tr.t[-1])
+            st, amp = classify(tr, self.observe, self.opt.decay_threshold, self.opt.steady_tolerance)
+            x = tr.final_state
+            if st == "hunting" and previous is not None and self.opt.confirm_runs:
+                # the amplitude must also hold from one run to the next (t_run apart)
+                tol = self.opt.steady_tolerance
+                st = "decaying" if amp < (1 - tol) * previous else "growing" if amp > (1 + tol) * previous else st
+            previous = amp if st in ("hunting", "growing", "decaying") else None
+            if st == "hunting" and confirmed < self.opt.confirm_runs:
+                confirmed += 1
+                continue
+            if st not in ("growing", "decaying"):
+                break
+        if st == "decaying":
+            # still dying out after all extensions: no sustained oscillation found; with an amplitude
+            # well above the threshold the run is undecided, and the label says so
+            st = "still decaying" if amp > 10 * self.opt.decay_threshold else "decayed"
+        if st == "growing":
+            st = "hunting"
+        if st == "hunting" and self.opt.t_sustain > elapsed:
+            st, amp, x, tr = self._sustained(v, x, amp, self.opt.t_sustain - elapsed)
+        self.res.speeds.append(float(v))
+        self.res.amplitudes.append(float(amp))
+        self.res.states.append(st + (f" ({tag})" if tag else ""))
+        if self.progress is not None:
+            self.progress(v, st, amp)
+        return st, amp, x, tr
+
+    def _sustained(self, v: float, x: np.ndarray, amp: float, t: float):
+        """Continue a hunting run by t (s): it stays ``hunting`` while the amplitude of its last
+        t_run/4 keeps at least SUSTAIN_FRACTION of the hunting amplitude ``amp`` (m), else it is
+        ``collapsed``."""
+        tr = simulate(self.model, t, x, speed=v, **self.opt.integrator())
+        self.res.run["simulated_s"] += float(tr.t[-1])
+        if tr.status != "completed":
+            return tr.status, float("nan"), tr.final_state, tr
+        y = tr[self.observe]
+        a_end = 0.5 * float(np.ptp(y[tr.t >= tr.t[-1] - self.opt.t_run / 4]))
+        return ("hunting" if a_end >= SUSTAIN_FRACTION * amp else "collapsed"), a_end, tr.final_state, tr
+
+
+def _start_hunting(r: _Runner, v_start: float):
+    st, amp, x, _ = r.run(v_start, disturbed_everywhere(r.model, r.opt.disturbance), "start")
+    if st in ("derailed", "failed"):
+        r.res.status, r.res.message = st, f"the first run at {v_start:.2f} m/s ended {st}"
+        return None
+    if st != "hunting":
+        r.res.status = "not_found"
+        r.res.message = (f"no hunting at the start speed {v_start:.2f} m/s from a {r.opt.disturbance * 1e3:.1f} mm "
+                         f"disturbance; start above the linear critical speed")
+        return None
+    return x
+
+
+def _bisect(r: _Runner, v_lo: float, v_hi: float, hunts, describe: str):
+    """Shrink [v_lo (no hunting), v_hi (hunting)] to the resolution; ``hunts(v)`` returns the state
+    (``hunting``, ``decayed``, ``derailed``, ``failed``) of the run(s) at v."""
+    while v_hi - v_lo > r.opt.resolution:
+        v = 0.5 * (v_lo + v_hi)
+        st = hunts(v)
+        if st in ("derailed", "failed"):
+            r.res.status, r.res.message = st, f"a run at {v:.2f} m/s ended {st} during bisection"
+            return
+        if st == "hunting":
+            v_hi = v
+        else:
+            v_lo = v
+    r.res.v_nonlinear = float(v_hi)
+    r.res.status = "converged"
+    r.res.message = f"{describe} down to {v_hi:.2f} m/s, none at {v_lo:.2f} m/s (resolution {r.opt.resolution} m/s)"
+
+

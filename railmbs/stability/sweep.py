@@ -1,0 +1,54 @@
+"""Sweep over initial conditions: at each speed, runs from several initial conditions (default
+4.5 mm lateral displacement of every body); hunting if any of them sustains an oscillation
+("first" method); ``extended`` adds smaller and larger disturbances of both signs. Refined by
+bisection."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .runs import _bisect, _Runner, disturbed_everywhere
+
+
+def _sweep_states(r: _Runner) -> list[np.ndarray]:
+    amps = [r.opt.disturbance]
+    if r.opt.extended:
+        amps = [0.5 * r.opt.disturbance, r.opt.disturbance, 1.5 * r.opt.disturbance]
+        amps += [-a for a in amps]
+    return [disturbed_everywhere(r.model, a) for a in amps]
+
+
+def _sweep(r: _Runner, v_start: float) -> None:
+    states = _sweep_states(r)
+
+    def hunts_at(v):
+        for x0 in states:
+            st, amp, x, _ = r.run(v, x0, "sweep")
+            if st in ("derailed", "failed"):
+                return st, None
+            if st == "hunting":
+                return st, x
+        return "decayed", None
+
+    v = v_start
+    st, x = hunts_at(v)
+    if st != "hunting":
+        r.res.status = st if st in ("derailed", "failed") else "not_found"
+        r.res.message = f"no initial condition hunts at the start speed {v_start:.2f} m/s"
+        return
+    v_hi = v
+    while True:
+        v -= r.opt.speed_step
+        if v < r.opt.v_min:
+            r.res.status, r.res.message = "not_found", f"hunting persists down to v_min = {r.opt.v_min} m/s"
+            r.res.v_nonlinear = float(v_hi)
+            return
+        st, x = hunts_at(v)
+        if st in ("derailed", "failed"):
+            r.res.status, r.res.message = st, f"a run at {v:.2f} m/s ended {st}"
+            return
+        if st != "hunting":
+            break
+        v_hi = v
+    _bisect(r, v, v_hi, lambda vv: hunts_at(vv)[0],
+            f"hunting from {'some' if r.opt.extended else 'the'} initial condition(s)")

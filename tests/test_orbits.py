@@ -1,0 +1,231 @@
+"""Periodic orbits by shooting and their continuation in speed (railmbs.stability.shooting, .orbit):
+v_n read off the folds of the periodic branches, not off runs.
+
+References: the closed form of Wickens' case A (its flanged variant is linear inside the flangeway, so
+its cycles exist only at V_c = 46.271 m/s below the flange); an independent periodic-orbit solver in
+scipy on the numpy form of the lateral truck's equations (railmbs.reference); long runs at constant
+speed on both sides of a fold."""
+
+import numpy as np
+import pytest
+
+from railmbs import reference as ref
+from railmbs.engine import assemble, simulate
+from railmbs.stability import (
+    CriticalSpeedOptions,
+    OrbitOptions,
+    OrbitProblem,
+    ShootingOptions,
+    disturbed_everywhere,
+    nonlinear_critical_speed,
+    orbit_search,
+)
+from railmbs.stability.orbit import seed_from_run, solve_at_speed
+
+V_C_WICKENS_A = 46.271  # m/s, closed form (tests/test_engine_closed_forms.py)
+
+
+@pytest.fixture(scope="module")
+def smooth_flange(cooperrider):
+    return assemble(cooperrider.wickens_a_flanged(smoothing=1e-3), 50.0)
+
+
+def _orbit(model, V, amplitude, step, t_seed=4.0, **shooting):
+    prob = OrbitProblem(model, options=ShootingOptions(step=step, **shooting))
+    seed = seed_from_run(prob, V, disturbed_everywhere(model, amplitude), t_seed, 1e-5)
+    assert not isinstance(seed, str), seed
+    z, T, _ = seed
+    prob.period_scale = T
+    return prob, solve_at_speed(prob, z, T, V)
+
+
+def test_trivial_multiplier_is_one_on_a_smooth_case(smooth_flange):
+    """Wickens A with a smooth flange (stiffness rising over 1 mm; the vector field has no kink): the
+    monodromy matrix maps the flow direction onto itself, so one Floquet multiplier is 1."""
+    prob, p = _orbit(smooth_flange, 50.0, 12e-3, 1e-4)
+    print(f"T {p.period:.6f} s, amplitude {p.amplitude * 1e3:.4f} mm, trivial multiplier {p.trivial_multiplier}, "
+          f"monodromy error {p.monodromy_error:.2e}, kink {p.kink:.2e}, multipliers {np.abs(p.multipliers)}")
+    assert abs(p.trivial_multiplier - 1) < 1e-6
+    assert p.monodromy_error < 1e-6 and p.reliable and p.stable
+    # the orbit is a fixed point of the flow over one period, on the section
+    z = prob.reduce(p.state)
+    zT, _ = prob.propagate(z, p.period, p.speed)
+    assert np.abs((zT - z) / prob.scale).max() < 1e-7
+    assert z[prob.k] == 0.0
+    # an independent check of the period and amplitude: a long run settles on the same cycle
+    tr = simulate(smooth_flange, 8.0, disturbed_everywhere(smooth_flange, 12e-3), speed=50.0, rtol=1e-9,
+                  atol=1e-12, output_step=1e-4)
+    y, t = tr["wheelset.y"], tr.t
+    last = t >= 8.0 - p.period
+    assert 0.5 * np.ptp(y[last]) == pytest.approx(p.amplitude, rel=1e-4)
+    up = np.flatnonzero((y[:-1] < 0) & (y[1:] >= 0))
+    assert np.diff(t[up])[-3:].mean() == pytest.approx(p.period, abs=2e-4)
+
+
+def test_flanged_wickens_v_n_by_orbits_is_the_closed_form(cooperrider):
+    """The flanged case A: from a cycle in flange contact at 48 m/s the branch is followed down to
+    where the flange is no longer touched; below the flange the wheelset is linear, its cycles exist
+    at V_c only and shrink there to the stationary solution. v_n = V_c."""
+    model = assemble(cooperrider.wickens_a_flanged(), 48.0)
+    opt = OrbitOptions(shooting=ShootingOptions(step=1e-4), seed_speeds=(48.0,), seed_amplitudes=(12e-3,),
+                       v_min=45.0, v_max=49.0)
+    res = orbit_search(model, 48.0, opt)
+    print(res.message)
+    assert res.status == "converged"
+    assert res.v_nonlinear == pytest.approx(V_C_WICKENS_A, abs=2e-3)
+    (br,) = res.branches
+    assert br.stable.all()  # the flange cycles are stable, the linear ones at V_c neutral
+    assert "stationary solution" in br.ends[0]
+    assert br.amplitudes.min() < 1e-3 < 9.1e-3 < br.amplitudes.max()
+
+
+def test_grazing_orbit_is_flagged_unreliable(cooperrider):
+    """Non-smooth contact: an orbit whose extremum just touches the flange (grazing) has a flow map
+    with a kink there, and its forward and backward difference monodromy matrices differ: the orbit
+    is flagged unreliable instead of reporting its multipliers as if they were exact."""
+    model = assemble(cooperrider.wickens_a_flanged(), 48.0)
+    prob, p = _orbit(model, 48.0, 12e-3, 1e-4)
+    assert p.reliable
+    # the orbit whose section value (its largest y) is the clearance
+    jj = int(np.flatnonzero(prob.keep == prob.j)[0])
+    u = p.u.copy()
+    u[jj] = 9.1e-3 / prob.scale[prob.j]
+    c = np.zeros(u.size)
+    c[jj] = 1.0
+    N = prob.steps(p.period)
+    ug, it = prob.correct(u, p.jacobian, c, N)
+    g = prob.evaluate(ug, N, it)
+    print(f"grazing orbit at {g.speed:.4f} m/s, kink {g.kink:.3g} (smooth orbit {p.kink:.2g})")
+    assert g.speed == pytest.approx(V_C_WICKENS_A, abs=1e-3)
+    assert g.kink > prob.opt.kink_tol and not g.reliable
+
+
+LATERAL = ["frame wheelset 1.y", "frame wheelset 1.yaw", "frame wheelset 2.y", "frame wheelset 2.yaw", "frame.y",
+           "frame.yaw"]  # the coordinate order of railmbs.reference.bogie_matrices
+
+
+def _reference_rhs(cooperrider, model):
+    """The lateral truck's equations in numpy (railmbs.reference.bogie_rhs): the suspension as numpy
+    matrices, the wheel-rail forces of the same elements (their compiled kernel, held equal to the
+    Python reference element by tests/test_wheelrail_kernel.py); rhs_at(V) -> f(t, x)."""
+    els = [model.elements["frame wheelset 1"], model.elements["frame wheelset 2"]]
+
+    def rhs_at(V):
+        def contact(i, y, psi, yd, psid):
+            model.set_speed(V)
+            F, M = els[i].forces(0.0, (0.0, y, 0.0), (0.0, 0.0, psi), (0.0, yd, 0.0), (0.0, 0.0, psid))
+            return F[1], M[2]
+
+        return ref.bogie_rhs(cooperrider.lateral_truck_data(), V, contact)
+
+    return rhs_at
+
+
+@pytest.mark.slow
+def test_lateral_truck_orbits_and_fold_match_an_independent_solver(cooperrider):
+    """The lateral/yaw truck on our S1002 table (subcritical Hopf point at 80.4 m/s): its small hunting
+    cycle (0.3-0.5 mm) is followed down to its fold and back up the unstable part. The same orbits
+    and the fold from scipy (DOP853 at 1e-10, MINPACK, the fold as the minimum of V over the section
+    value) agree to 1e-4."""
+    model = assemble(cooperrider.lateral_truck(), 54.0)
+    # onto the cycle at 70 m/s, then carried down by runs at constant speed (its basin is small at 54 m/s)
+    x = disturbed_everywhere(model, 3e-3)
+    for V in (70.0, 64.0, 59.0, 55.0):
+        x = simulate(model, 2.0, x, speed=V, solver="implicit", max_step=2.5e-4).final_state
+    opt = OrbitOptions(shooting=ShootingOptions(step=6.25e-5), seed_speeds=(54.0,), seed_amplitudes=(),
+                       v_min=50.0, v_max=54.5, max_points=14, seed_time=1.0)
+    res = orbit_search(model, 54.0, opt, seeds=[(54.0, x)])
+    print(res.message)
+    assert res.status == "converged"
+    (br,) = res.branches
+    (fold,) = br.folds()
+    assert fold.speed == pytest.approx(res.v_nonlinear)
+    # stable above the fold, unstable below it on the way back up, and one multiplier near +1 there
+    seg = br.segments()
+    assert [s[0] for s in seg] == [False, True] or [s[0] for s in seg] == [True, False]
+    assert abs(fold.multipliers[np.argmin(np.abs(fold.multipliers - 1))] - 1) < 0.02
+
+    rhs_at = _reference_rhs(cooperrider, model)
+    idx = [model.index(n) for n in LATERAL]
+    nc = model.n_coordinates
+
+    def ref_state(p):
+        return np.concatenate([p.state[idx], p.state[nc + np.array(idx)]])
+
+    # one stable orbit at a fixed speed: period and amplitude
+    p = min((q for q in br.points if q.stable), key=lambda q: abs(q.speed - 53.0))
+    x, T, V = ref.periodic_orbit(rhs_at, ref_state(p), p.period, p.speed, section=6)
+    amp = ref.orbit_amplitude(rhs_at(V), x, T, 0)
+    print(f"orbit at {p.speed:.3f} m/s: period {p.period:.7f} / {T:.7f} s, amplitude {p.amplitude * 1e3:.6f} / "
+          f"{amp * 1e3:.6f} mm")
+    assert p.period == pytest.approx(T, rel=1e-4)
+    assert p.amplitude == pytest.approx(amp, rel=1e-4)
+
+    # the fold: V as a function of the section value y1 (a regular parameter through it), minimised
+    from scipy.optimize import minimize_scalar
+
+    k = min(range(len(br.points)), key=lambda i: br.points[i].speed)
+    start = {"x": ref_state(br.points[k]), "T": br.points[k].period, "V": br.points[k].speed}
+
+    def v_of(a):
+        x0 = start["x"].copy()
+        x0[0] = a
+        x, T, V = ref.periodic_orbit(rhs_at, x0, start["T"], start["V"], section=6, fixed=0)
+        start.update(x=x, T=T, V=V)
+        return V
+
+    a0 = start["x"][0]
+    r = minimize_scalar(v_of, bounds=(a0 - 2e-5, a0 + 2e-5), method="bounded", options={"xatol": 1e-6})
+    print(f"fold: railmbs {fold.speed:.6f} m/s, reference {r.fun:.6f} m/s")
+    assert fold.speed == pytest.approx(r.fun, rel=1e-4)
+
+
+@pytest.fixture(scope="module")
+def wheelset_branches(cooperrider):
+    """The S1002 wheelset (kinematic contact, Shen-Hedrick-Elkins): its tread hunting branch from
+    seeding runs at 60 and 50 m/s."""
+    model = assemble(cooperrider.wheelset(), 60.0)
+    opt = OrbitOptions(seed_speeds=(60.0, 50.0), seed_amplitudes=(4.5e-3,), seed_time=3.0, v_min=35.0, v_max=62.0)
+    return model, orbit_search(model, 60.0, opt)
+
+
+@pytest.mark.slow
+def test_wheelset_fold_is_bracketed_by_long_runs(wheelset_branches):
+    """v_n of the S1002 wheelset is the fold of its tread hunting branch; 48 s at constant speed from
+    the orbit next to the fold: 0.5 m/s below it the motion dies out, 0.5 m/s above it stays."""
+    model, res = wheelset_branches
+    print(res.message)
+    assert res.status == "converged"
+    br = next(b for b in res.branches if b.folds())
+    fold = br.folds()[0]
+    assert fold.speed == pytest.approx(res.v_nonlinear)
+    near = min((p for p in br.points if p.stable), key=lambda p: p.speed)
+    amps = {}
+    for dv in (-0.5, 0.5):
+        tr = simulate(model, 48.0, near.state, speed=fold.speed + dv, output_step=0.005)
+        assert tr.status == "completed"
+        y = tr["wheelset.y"]
+        amps[dv] = 0.5 * np.ptp(y[tr.t >= 44.0])
+    print(f"fold {fold.speed:.3f} m/s ({fold.amplitude * 1e3:.3f} mm): after 48 s {amps[-0.5] * 1e3:.4f} mm at "
+          f"-0.5 m/s, {amps[0.5] * 1e3:.4f} mm at +0.5 m/s")
+    assert amps[-0.5] < 0.1 * fold.amplitude
+    assert amps[0.5] > 0.5 * fold.amplitude
+
+
+@pytest.mark.slow
+def test_wheelset_v_n_does_not_depend_on_the_seeding(cooperrider, wheelset_branches):
+    """Other seeding speeds, disturbances and seeding-run lengths (within the documented options)
+    reach the same branch and the same fold, to the fold tolerance."""
+    model, res = wheelset_branches
+    opt = OrbitOptions(seed_speeds=(55.0, 45.0), seed_amplitudes=(3e-3, 6e-3), seed_time=6.0, v_min=35.0,
+                       v_max=56.0)
+    other = nonlinear_critical_speed(model, "orbit", v_start=55.0, orbit=opt)
+    print(other.message)
+    assert other.status == "converged" and other.method == "orbit"
+    assert other.v_nonlinear == pytest.approx(res.v_nonlinear, abs=5e-3)
+    assert other.branches and other.run["orbit_runs"] > 0 and other.run["simulated_s"] > 0
+    # the default options made from the run-based ones (t_run, disturbance) also find it
+    default = nonlinear_critical_speed(model, "orbit", v_start=55.0,
+                                       options=CriticalSpeedOptions(t_run=3.0, v_min=35.0))
+    print(default.message)
+    assert default.v_nonlinear == pytest.approx(res.v_nonlinear, abs=5e-3)
