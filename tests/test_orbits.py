@@ -229,3 +229,40 @@ def test_wheelset_v_n_does_not_depend_on_the_seeding(cooperrider, wheelset_branc
                                        options=CriticalSpeedOptions(t_run=3.0, v_min=35.0))
     print(default.message)
     assert default.v_nonlinear == pytest.approx(res.v_nonlinear, abs=5e-3)
+
+
+@pytest.fixture(scope="module")
+def rsgeo_truck(cooperrider):
+    return assemble(cooperrider.truck(table="rsgeo", G=cooperrider.DYTSI_G), 90.0)
+
+
+@pytest.mark.slow
+def test_rsgeo_truck_hunting_orbit_is_the_runs_limit_cycle(rsgeo_truck):
+    """The Cooperrider truck on the published model's RSGEO table at 90 m/s: the periodic orbit found by
+    shooting from the end of an 8 s run is the limit cycle a long run settles on (amplitude and
+    period of the leading wheelset's lateral motion; the run uses the implicit solver the run-based
+    methods use, the orbit fixed-step RK44, so they differ by their discretisations, 0.3 %)."""
+    prob, p = _orbit(rsgeo_truck, 90.0, 6e-3, 2.5e-4, t_seed=8.0)
+    tr = simulate(rsgeo_truck, 4.0, p.state, speed=90.0, solver="implicit", max_step=2.5e-4, output_step=5e-4)
+    y, t = tr["truck leading wheelset.y"], tr.t
+    last = t >= 4.0 - p.period
+    up = np.flatnonzero((y[:-1] < 0) & (y[1:] >= 0))
+    print(f"orbit: T {p.period:.5f} s, amplitude {p.amplitude * 1e3:.4f} mm, monodromy error {p.monodromy_error:.2g}; "
+          f"run: amplitude {0.5 * np.ptp(y[last]) * 1e3:.4f} mm, period {np.diff(t[up]).mean():.5f} s")
+    assert 0.5 * np.ptp(y[last]) == pytest.approx(p.amplitude, rel=0.01)
+    assert np.diff(t[up]).mean() == pytest.approx(p.period, rel=5e-3)
+    assert 4e-3 < p.amplitude < 7e-3
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="measured: from 65 m/s (7.53 mm) the flange branch is followed down to "
+                   "63.00 m/s (7.63 mm; in other runs a run bridged on to 61.0 m/s, 7.70 mm), where Newton's method "
+                   "no longer converges on the single-point RSGEO table's contact jumps (7.4-7.9 mm); status "
+                   "'unreliable', no fold located (published v_n 53.97 m/s; continuation 57.50 m/s)")
+def test_rsgeo_truck_v_n_by_orbits_reproduces_the_published_speed(rsgeo_truck):
+    opt = OrbitOptions(seed_speeds=(65.0,), seed_amplitudes=(7.5e-3,), seed_time=8.0, v_min=50.0, v_max=66.0,
+                       max_points=20)
+    res = nonlinear_critical_speed(rsgeo_truck, "orbit", v_start=65.0, orbit=opt)
+    print(res.status, res.message)
+    assert res.status == "converged"
+    assert res.v_nonlinear == pytest.approx(53.97, rel=0.10)

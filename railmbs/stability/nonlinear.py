@@ -106,14 +106,21 @@ def _orbit(r: _Runner, v_start: float, orbit: OrbitOptions | None) -> None:
     r.res.run["orbit_options"] = asdict(opt)
 
     def report(p):
+        # as found; where the multipliers are unreliable the branch's stability is inferred later
+        label = ("stable" if p.stable else "unstable") + " orbit" if p.reliable else "orbit (multipliers unreliable)"
         r.res.speeds.append(float(p.speed))
         r.res.amplitudes.append(float(p.amplitude))
-        r.res.states.append(("stable" if p.stable else "unstable") + " orbit")
+        r.res.states.append(label)
         if r.progress is not None:
-            r.progress(p.speed, "stable orbit" if p.stable else "unstable orbit", p.amplitude)
+            r.progress(p.speed, label, p.amplitude)
 
     found = orbit_search(r.model, v_start, opt, r.observe, report)
     r.res.branches = found.branches
+    # the states as finally judged, branch by branch
+    r.res.speeds = [float(p.speed) for b in found.branches for p in b.points]
+    r.res.amplitudes = [float(p.amplitude) for b in found.branches for p in b.points]
+    r.res.states = [f"{'stable' if p.stable else 'unstable'} orbit ({b.name}, {p.stability})" for b in found.branches
+                    for p in b.points]
     r.res.v_nonlinear = found.v_nonlinear
     r.res.status, r.res.message = found.status, found.message
     r.res.run["seeds"] = found.seeds

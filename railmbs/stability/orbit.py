@@ -217,6 +217,7 @@ def _step(prob: OrbitProblem, p: OrbitPoint, tau: np.ndarray, step: float):
     return prob.evaluate(u, N, it, tangent_hint=tau), secant, it
 
 
+STALL, STALL_STEPS = 4.0, 8  # a branch direction stops after 8 steps shorter than 4 ds_min
 STEP_OVER = (2.0, 4.0, 8.0)  # multiples of the last good step tried across a non-smooth point
 BRIDGE_DV = (0.5, 1.0, 2.0)  # m/s: speed changes tried by a run from the last orbit across a non-smooth point
 
@@ -254,6 +255,7 @@ def _follow(prob: OrbitProblem, p0: OrbitPoint, direction: float, opt: OrbitOpti
     branch. Returns (points after p0, stop reason, status)."""
     tau = p0.tangent if p0.tangent[-1] * direction > 0 else -p0.tangent
     pts, p, ds, good = [], p0, opt.ds, opt.ds
+    short = 0  # consecutive steps at the smallest step sizes
     v_min, v_max = opt.v_min, opt.v_max
     eq = prob.reduce(prob.template)[prob.j]  # the observed coordinate in the stationary state
     while len(pts) < opt.max_points:
@@ -292,6 +294,10 @@ def _follow(prob: OrbitProblem, p0: OrbitPoint, direction: float, opt: OrbitOpti
         tau = secant / np.linalg.norm(secant)
         p = q
         good = min(ds, cap)
+        short = short + 1 if np.linalg.norm(secant) < STALL * opt.ds_min else 0
+        if short >= STALL_STEPS:
+            return pts, (f"stalled near {q.speed:.2f} m/s ({q.amplitude * 1e3:.2f} mm): {STALL_STEPS} steps below "
+                         f"{STALL} x ds_min, a non-smooth point the corrector cannot pass"), "failed"
         ds = min(ds * 1.5, opt.ds_max) if it <= 5 else ds * 0.7 if it >= 8 else ds
         if q.amplitude < opt.min_amplitude or (q.section_value - eq) * (pts[-2].section_value - eq if len(pts) > 1
                                                                        else p0.section_value - eq) < 0:
