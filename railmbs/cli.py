@@ -162,6 +162,8 @@ def critical(
     extended: bool = typer.Option(False, "--extended", help="sweep and orbit: start runs from 0.5, 1 and 1.5 "
                                   "times the disturbance, both signs"),
     disturbance: float = typer.Option(4.5e-3, help="lateral disturbance of every body at the start of a run (m)"),
+    hopf: bool = typer.Option(True, "--hopf/--no-hopf", help="orbit: also switch onto the periodic branch at the "
+                              "Hopf point of the eigenvalue scan"),
     param: list[str] = typer.Option([], "--param", help="builder parameter name=value (repeatable)"),
     json_out: Path | None = typer.Option(None, "--json", help="write the result as JSON"),
     csv: Path | None = typer.Option(None, help="write the runs as CSV"),
@@ -201,10 +203,11 @@ def critical(
     if any(not v > 0 for v in speeds):
         _fail(f"--seed-speeds must be positive (m/s), got {seed_speeds!r}")
 
-    def orbit_options(v0: float):
-        return replace(orbit_options_from(opt, v0), shooting=shooting, seed_speeds=speeds, v_max=min(1.3 * v0, v_max))
+    def orbit_options(v0: float, v_lin: float):
+        o = replace(orbit_options_from(opt, v0, v_lin if hopf and v_lin == v_lin else None), shooting=shooting,
+                    seed_speeds=speeds, v_max=min(1.3 * v0, v_max))
+        return replace(o, hopf_speeds=tuple(v for v in o.hopf_speeds if v < o.v_max))
 
-    orbit_opt = orbit_options(v_start) if method == "orbit" and v_start is not None else None
     veh = _load(target, param)
     typer.echo(f"railmbs {__version__}: {veh.name} on {track}")
     try:
@@ -218,8 +221,9 @@ def critical(
 
         plot_root_locus(lin, png, title=f"{veh.name}: root locus")
     bar, update = _progress_bar(method)
-    if method == "orbit" and orbit_opt is None and lin.v_linear == lin.v_linear:
-        orbit_opt = orbit_options(1.05 * lin.v_linear)
+    orbit_opt = None
+    if method == "orbit" and (v_start is not None or lin.v_linear == lin.v_linear):
+        orbit_opt = orbit_options(v_start if v_start is not None else 1.05 * lin.v_linear, lin.v_linear)
     res = nonlinear_critical_speed(model, method, v_start=v_start, v_linear=lin.v_linear, options=opt,
                                    progress=update, orbit=orbit_opt)
     bar.close()

@@ -109,7 +109,7 @@ def test_critical_command_by_periodic_orbits(tmp_path):
     assert abs(d["v_nonlinear"] - 46.271) < 2e-3
     (br,) = d["branches"]
     assert br["orbits"] and all(o["stable"] for o in br["orbits"])
-    assert "stationary solution" in br["ends"][0]
+    assert any("stationary solution" in e for e in br["ends"])
     assert png.stat().st_size > 1000
 
 

@@ -75,7 +75,7 @@ def test_flanged_wickens_v_n_by_orbits_is_the_closed_form(cooperrider):
     assert res.v_nonlinear == pytest.approx(V_C_WICKENS_A, abs=2e-3)
     (br,) = res.branches
     assert br.stable.all()  # the flange cycles are stable, the linear ones at V_c neutral
-    assert "stationary solution" in br.ends[0]
+    assert any("stationary solution" in e for e in br.ends)
     assert br.amplitudes.min() < 1e-3 < 9.1e-3 < br.amplitudes.max()
 
 
@@ -266,3 +266,27 @@ def test_rsgeo_truck_v_n_by_orbits_reproduces_the_published_speed(rsgeo_truck):
     print(res.status, res.message)
     assert res.status == "converged"
     assert res.v_nonlinear == pytest.approx(53.97, rel=0.10)
+
+
+@pytest.mark.slow
+def test_branch_switching_at_the_hopf_point(cooperrider):
+    """From the critical eigenvector at the lateral truck's Hopf point (eigenvalue scan): small orbits
+    exist just below the Hopf speed (subcritical) and are unstable; the branch shrinks to the
+    stationary solution at the Hopf point itself, with the Hopf frequency."""
+    from railmbs.stability import linear_critical_speed
+
+    model = assemble(cooperrider.lateral_truck(), 80.0)
+    lin = linear_critical_speed(model, 60.0, 100.0, n=9)
+    (hopf,) = [h for h in lin.hopf if h.direction > 0]
+    opt = OrbitOptions(shooting=ShootingOptions(step=1.25e-4), seed_amplitudes=(), hopf_speeds=(hopf.speed,),
+                       hopf_amplitude=5e-5, min_amplitude=1e-5, v_min=70.0, v_max=85.0, max_points=4)
+    res = orbit_search(model, 80.0, opt)
+    print(res.seeds, res.message)
+    (br,) = res.branches
+    assert "stationary solution" in br.ends[1]
+    end = br.points[-1]
+    assert end.speed == pytest.approx(hopf.speed, abs=0.02)
+    assert 1 / end.period == pytest.approx(hopf.frequency, rel=2e-3)
+    small = [p for p in br.points if p.amplitude > 2e-5]
+    assert all(p.speed < hopf.speed and not p.stable and p.reliable for p in small)
+    assert res.status == "not_found"  # no stable orbit on this branch

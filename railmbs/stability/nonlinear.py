@@ -53,7 +53,8 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
     ``method="orbit"`` takes its options from ``orbit`` (:class:`OrbitOptions`); by default they
     are made from ``options``: seeding runs of ``t_run`` from ``disturbance`` (``extended``: 0.5, 1
     and 1.5 times it, both signs) at ``v_start`` and 0.85, 0.7, 0.55 of it, speed range
-    [``v_min``, 1.3 ``v_start``]. The result's ``branches`` hold every branch found
+    [``v_min``, 1.3 ``v_start``], and branch switching at the Hopf point ``v_linear`` when given.
+    The result's ``branches`` hold every branch found
     (:class:`~railmbs.stability.orbit.Branch`).
     """
     if method not in METHODS:
@@ -102,7 +103,8 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
 
 
 def _orbit(r: _Runner, v_start: float, orbit: OrbitOptions | None) -> None:
-    opt = orbit or orbit_options_from(r.opt, v_start)
+    v_lin = r.res.v_linear if math.isfinite(r.res.v_linear) else None
+    opt = orbit or orbit_options_from(r.opt, v_start, v_lin)
     r.res.run["orbit_options"] = asdict(opt)
 
     def report(p):

@@ -54,7 +54,9 @@ class OrbitOptions:
     the stationary solution; fold_tol: m/s, fold location tolerance; seed_speeds: m/s, speeds of the
     seeding runs; seed_amplitudes: m, lateral disturbances of every body at which they start;
     seed_time: s, length of a seeding run; decay_threshold: m, a seeding run whose last period
-    oscillates less gives no seed.
+    oscillates less gives no seed; hopf_speeds: m/s, Hopf points of the stationary solution at which
+    to switch onto the periodic branch (from the critical eigenvector, see :func:`seed_from_hopf`);
+    hopf_amplitude: m, the observed coordinate's amplitude of that first orbit.
     """
 
     shooting: ShootingOptions = field(default_factory=ShootingOptions)
@@ -71,6 +73,8 @@ class OrbitOptions:
     seed_amplitudes: tuple[float, ...] = (4.5e-3,)
     seed_time: float = 4.0
     decay_threshold: float = 1e-4
+    hopf_speeds: tuple[float, ...] = ()
+    hopf_amplitude: float = 1e-4
 
     def __post_init__(self) -> None:
         if not 0 < self.ds_min <= self.ds <= self.ds_max:
@@ -83,6 +87,9 @@ class OrbitOptions:
             raise ValueError(f"seed_speeds must be positive (m/s), got {self.seed_speeds}")
         if self.min_amplitude <= 0 or self.fold_tol <= 0:
             raise ValueError("min_amplitude (m) and fold_tol (m/s) must be positive")
+        if any(v <= 0 for v in self.hopf_speeds) or not self.hopf_amplitude > 0:
+            raise ValueError(f"hopf_speeds (m/s) and hopf_amplitude (m) must be positive, got {self.hopf_speeds}, "
+                             f"{self.hopf_amplitude}")
 
 
 @dataclass
@@ -110,7 +117,9 @@ class Bifurcation:
 @dataclass
 class Branch:
     """A branch of periodic orbits, ordered along the arclength; ``seed`` says where it came from;
-    ``status``/``message`` say how each end was reached (``ends``: the stop reasons, low end first)."""
+    ``status``/``message`` say how each end was reached (``ends``: the stop reasons of the two
+    directions followed from the seed, first the one that started towards decreasing speed; it is
+    the branch's first orbit)."""
 
     name: str
     seed: str
@@ -203,6 +212,44 @@ def solve_at_speed(prob: OrbitProblem, z: np.ndarray, T: float, V: float) -> Orb
                 raise
             u = exc.last
     raise AssertionError("unreachable")
+
+
+def seed_from_hopf(prob: OrbitProblem, V_H: float, amplitude: float) -> OrbitPoint:
+    """Branch switching at a Hopf point of the stationary solution at V_H (m/s): the critical
+    eigenvector of the linearisation there (the eigenvalue nearest the imaginary axis with a
+    positive frequency), phased so the observed coordinate's velocity is zero and scaled to
+    ``amplitude`` (m) in it, period 2 pi / omega; then Newton's method for the orbit with that
+    section value, the speed free (near a Hopf point the speed is a function of the amplitude)."""
+    from ..engine import linearise
+
+    model = prob.model
+    lm = linearise(model, state=prob.template, speed=V_H)
+    osc = np.flatnonzero(lm.eigenvalues.imag > 1e-3)
+    if not osc.size:
+        raise SolveError(f"no oscillatory mode at {V_H:.3f} m/s to switch onto")
+    i = osc[int(np.argmin(np.abs(lm.eigenvalues[osc].real)))]
+    lam, vec = lm.eigenvalues[i], lm.modes[:, i]
+    free = [int(f) for f in model.free]
+    nf = len(free)
+    rows = [free.index(int(c)) for c in prob.pos] + [nf + free.index(int(c)) for c in prob.vel]
+    zv = vec[rows]
+    zv = zv * np.exp(1j * (np.pi / 2 - np.angle(zv[prob.k])))  # velocity of the observed coordinate: 0
+    w = zv.real
+    if abs(w[prob.j]) < 1e-12 * np.abs(w).max():
+        raise SolveError("the critical mode does not move the observed coordinate")
+    w *= amplitude / w[prob.j]
+    z = prob.reduce(prob.template) + w
+    z[prob.k] = 0.0
+    T = 2 * np.pi / lam.imag
+    prob.period_scale = T
+    N = prob.steps(T)
+    u0 = prob.pack(z, T, V_H)
+    J, *_ = prob.jacobian(u0, N)
+    jj = int(np.flatnonzero(prob.keep == prob.j)[0])
+    c = np.zeros(u0.size)
+    c[jj] = 1.0
+    u, it = prob.correct(u0, J, c, N)
+    return prob.evaluate(u, N, it)
 
 
 # --- continuation -----------------------------------------------------------------------------------
@@ -330,9 +377,34 @@ def continue_branch(prob: OrbitProblem, p0: OrbitPoint, opt: OrbitOptions, name:
             br.bifurcations.append(Bifurcation("non-smooth", 0.5 * (a_.speed + b_.speed), 0.5 * (a_.period + b_.period),
                                                0.5 * (a_.amplitude + b_.amplitude), np.array([]), i0,
                                                "skipped: " + q.note, False))
+    _neutral_at_hopf(br, opt)
     locate_bifurcations(prob, br, opt)
     infer_stability(br, len(down), seed_stable)
     return br
+
+
+HOPF_NEUTRAL = 1e-4  # | |mu| - 1 | of orbits next to a Hopf point that is numerical noise
+
+
+def _neutral_at_hopf(br: Branch, opt: OrbitOptions) -> None:
+    """Orbits at an end that shrank to the stationary solution, smaller than 10 min_amplitude and with
+    their largest multiplier within HOPF_NEUTRAL of the unit circle, take the stability of the orbit
+    before them: next to a Hopf point the critical multiplier tends to 1 (as the amplitude squared),
+    and its side of the circle there is noise."""
+    pts = br.points
+    for end, order in ((0, range(len(pts))), (1, range(len(pts) - 1, -1, -1))):
+        if "stationary solution" not in br.ends[end]:
+            continue
+        order = list(order)
+        for b in order[:-1]:
+            p = pts[b]
+            if p.amplitude < 10 * opt.min_amplitude and p.multipliers.size and \
+                    abs(abs(p.multipliers[0]) - 1) < HOPF_NEUTRAL:
+                continue
+            # b is the first orbit from the end whose stability is known: carry it to the end
+            for c in order[:order.index(b)]:
+                pts[c].stable = p.stable
+            break
 
 
 def _turns(pts: list, k: int, speed_scale: float) -> bool:
@@ -547,6 +619,19 @@ def orbit_search(model: Model, v_start: float, options: OrbitOptions | None = No
     starts += [(float(V), None, np.asarray(x, float)) for V, x in (seeds or [])]
     prob = None
     branches, log = [], []
+    for V_H in opt.hopf_speeds:
+        label = f"Hopf point at {V_H:.2f} m/s"
+        if prob is None:
+            prob = OrbitProblem(model, observe, opt.shooting)
+        try:
+            p0 = seed_from_hopf(prob, V_H, opt.hopf_amplitude)
+        except SolveError as exc:
+            log.append(f"{label}: no periodic orbit ({exc})")
+            continue
+        name = f"branch {len(branches) + 1}"
+        log.append(f"{label}: seeds {name} (amplitude {p0.amplitude * 1e3:.3f} mm at {p0.speed:.3f} m/s, period "
+                   f"{p0.period:.4f} s)")
+        branches.append(continue_branch(prob, p0, opt, name, label, progress, seed_stable=p0.stable))
     for V, a, x0 in starts:
         label = f"run at {V:.2f} m/s from {a * 1e3:.2f} mm" if a is not None else f"given state at {V:.2f} m/s"
         if prob is None:
@@ -596,11 +681,14 @@ def orbit_search(model: Model, v_start: float, options: OrbitOptions | None = No
     return OrbitSearch(branches, float(v), status, msg, log, runs, sim)
 
 
-def orbit_options_from(options: CriticalSpeedOptions, v_start: float) -> OrbitOptions:
+def orbit_options_from(options: CriticalSpeedOptions, v_start: float, v_linear: float | None = None) -> OrbitOptions:
     """The orbit method's options from the run-based ones: seeding runs of ``t_run`` (s) from
-    ``disturbance`` (m; ``extended``: 0.5, 1 and 1.5 times it, both signs), decay threshold, and the
-    speed range [v_min, 1.3 v_start] (m/s)."""
+    ``disturbance`` (m; ``extended``: 0.5, 1 and 1.5 times it, both signs), decay threshold, the
+    speed range [v_min, 1.3 v_start] (m/s), and branch switching at the Hopf point ``v_linear``
+    (m/s) when it is given and inside the range."""
     d = options.disturbance
     amps = (0.5 * d, d, 1.5 * d, -0.5 * d, -d, -1.5 * d) if options.extended else (d,)
+    v_max = 1.3 * v_start
+    hopf = (float(v_linear),) if v_linear is not None and options.v_min < v_linear < v_max else ()
     return OrbitOptions(seed_amplitudes=amps, seed_time=options.t_run, decay_threshold=options.decay_threshold,
-                        v_min=options.v_min, v_max=1.3 * v_start)
+                        v_min=options.v_min, v_max=v_max, hopf_speeds=hopf)

@@ -222,7 +222,7 @@ class OrbitProblem:
     def propagate(self, z: np.ndarray, T: float, V: float, steps: int | None = None, record: int = 0):
         """(z after T at speed V, FlowResult); raises :class:`SolveError` when the run does not complete."""
         if not (T > 0 and V > 0):
-            raise SolveError(f"period {T:.4g} s and speed {V:.4g} m/s must be positive", "failed")
+            raise SolveError(f"a Newton iterate left the physical range (period {T:.4g} s, speed {V:.4g} m/s)")
         res = flow(self.model, self.state(z), T, V, steps or self.steps(T), self.opt.solver, record=record)
         self.runs += 1
         self.simulated += T
