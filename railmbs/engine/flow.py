@@ -16,7 +16,7 @@ import exudyn as exu
 import numpy as np
 
 from .model import Model
-from .solve import IMPLICIT_SPECTRAL_RADIUS, _sensor_history, _set_state, _settings
+from .solve import IMPLICIT_SPECTRAL_RADIUS, _sensor_history, _set_state, _settings, solve_watched
 
 FLOW_SOLVERS = ("rk4", "implicit")
 
@@ -71,43 +71,17 @@ def flow(model: Model, state: np.ndarray, t_end: float, speed: float, steps: int
     ti.numberOfSteps = int(steps)
     ti.automaticStepSize = False
     ss.solution.sensors.writePeriod = float(t_end) / record if record else 2.0 * float(t_end)
-    limits = [(model.index(f"{name}.y"), el.y_range, el) for name, el in model.elements.items() if el.y_range]
-    derailed = []
-
-    def prestep(mbs, t):
-        q = mbs.systemData.GetODE2Coordinates()
-        for i, (lo, hi), el in limits:
-            if not lo <= el.relative_y(t, q[i], q[el.track_index] if el.track_dofs else 0.0) <= hi:
-                derailed.append(t)
-                return False
-        return True
-
-    if limits:
-        model.mbs.SetPreStepUserFunction(prestep)
-    status, message = "completed", f"integrated {t_end:g} s in {steps} steps"
-    print_to_console, exu.config.printToConsole = exu.config.printToConsole, False
-    try:
-        if solver == "rk4":
-            ti.explicit.computeEndOfStepAccelerations = False
-            ok = exu.SolveDynamic(model.mbs, ss, solverType=exu.DynamicSolverType.RK44, updateInitialValues=False)
-        else:
-            ti.generalizedAlpha.spectralRadius = IMPLICIT_SPECTRAL_RADIUS
-            ti.newton.relativeTolerance = newton_tol
-            ti.newton.absoluteTolerance = newton_tol
-            ti.newton.useModifiedNewton = False
-            ok = exu.SolveDynamic(model.mbs, ss, solverType=exu.DynamicSolverType.GeneralizedAlpha,
-                                  updateInitialValues=False)
-        if not ok and not derailed:
-            status, message = "failed", f"Exudyn's {solver} integration did not complete (Newton failure)"
-    except Exception as exc:  # noqa: BLE001 - report, never crash
-        status, message = "failed", f"integration failed: {exc}"
-    finally:
-        exu.config.printToConsole = print_to_console
-        if limits:
-            model.mbs.SetPreStepUserFunction(0)
-    if derailed:
-        status = "derailed"
-        message = f"a wheelset left its contact table at t = {derailed[0]:.4f} s"
+    if solver == "rk4":
+        ti.explicit.computeEndOfStepAccelerations = False
+        kind = exu.DynamicSolverType.RK44
+    else:
+        ti.generalizedAlpha.spectralRadius = IMPLICIT_SPECTRAL_RADIUS
+        ti.newton.relativeTolerance = newton_tol
+        ti.newton.absoluteTolerance = newton_tol
+        ti.newton.useModifiedNewton = False
+        kind = exu.DynamicSolverType.GeneralizedAlpha
+    status, message = solve_watched(model, ss, kind, f"integrated {t_end:g} s in {steps} steps",
+                                    f"Exudyn's {solver} integration did not complete (Newton failure)")
     sd = model.mbs.systemData
     end = np.concatenate([np.asarray(sd.GetODE2Coordinates()), np.asarray(sd.GetODE2Coordinates_t())])
     out = FlowResult(end, status, message)

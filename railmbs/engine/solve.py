@@ -322,47 +322,20 @@ def simulate(model: Model, t_end: float, state: np.ndarray | None = None, speed:
     ti.automaticStepSize = True
     ti.minimumStepSize = 1e-10
     ss.solution.sensors.writePeriod = output_step
-    derailed = []
-
-    limits = [(model.index(f"{name}.y"), el.y_range, el) for name, el in model.elements.items() if el.y_range]
-
-    def prestep(mbs, t):
-        q = mbs.systemData.GetODE2Coordinates()
-        for i, (lo, hi), el in limits:
-            if not lo <= el.relative_y(t, q[i], q[el.track_index] if el.track_dofs else 0.0) <= hi:
-                derailed.append(t)
-                return False
-        return True
-
-    model.mbs.SetPreStepUserFunction(prestep)
-    status, message = "completed", f"integrated {t_end:g} s"
-    # Exudyn prints a performance warning on every run whose user functions allocate memory (all
-    # Python user functions do); the outcome of a run is reported through status and message instead
-    print_to_console, exu.config.printToConsole = exu.config.printToConsole, False
-    try:
-        if solver == "dopri5":
-            # the accelerations at the end of each step are not used (sensors record q and q_t): one
-            # right-hand side less per step, same trajectory
-            ti.explicit.computeEndOfStepAccelerations = False
-            ok = exu.SolveDynamic(model.mbs, ss, solverType=exu.DynamicSolverType.DOPRI5, updateInitialValues=False)
-        else:
-            ti.automaticStepSize = False
-            ti.generalizedAlpha.spectralRadius = IMPLICIT_SPECTRAL_RADIUS
-            ti.newton.relativeTolerance = rtol
-            ti.newton.absoluteTolerance = atol
-            ti.newton.useModifiedNewton = True
-            ok = exu.SolveDynamic(model.mbs, ss, solverType=exu.DynamicSolverType.GeneralizedAlpha,
-                                  updateInitialValues=False)
-        if not ok and not derailed:
-            status, message = "failed", f"Exudyn's {solver} solver did not complete (step size or Newton failure)"
-    except Exception as exc:  # noqa: BLE001 - report, never crash
-        status, message = "failed", f"solver failed: {exc}"
-    finally:
-        exu.config.printToConsole = print_to_console
-        model.mbs.SetPreStepUserFunction(0)
-    if derailed:
-        status = "derailed"
-        message = f"a wheelset left its contact table (flange climb / |y| beyond the table) at t = {derailed[0]:.4f} s"
+    if solver == "dopri5":
+        # the accelerations at the end of each step are not used (sensors record q and q_t): one
+        # right-hand side less per step, same trajectory
+        ti.explicit.computeEndOfStepAccelerations = False
+        kind = exu.DynamicSolverType.DOPRI5
+    else:
+        ti.automaticStepSize = False
+        ti.generalizedAlpha.spectralRadius = IMPLICIT_SPECTRAL_RADIUS
+        ti.newton.relativeTolerance = rtol
+        ti.newton.absoluteTolerance = atol
+        ti.newton.useModifiedNewton = True
+        kind = exu.DynamicSolverType.GeneralizedAlpha
+    status, message = solve_watched(model, ss, kind, f"integrated {t_end:g} s",
+                                    f"Exudyn's {solver} solver did not complete (step size or Newton failure)")
     t, q, v = _sensor_history(model)
     if t.size == 0 or t[0] > 0:
         t, q, v = np.concatenate([[0.0], t]), np.vstack([x0[:n], q]), np.vstack([x0[n:], v])
@@ -382,6 +355,41 @@ def simulate(model: Model, t_end: float, state: np.ndarray | None = None, speed:
                 "solver": "Exudyn DOPRI5" if solver == "dopri5" else "Exudyn generalized-alpha, fixed step",
                 "exudyn": exu.config.Version()}
     return traj
+
+
+def solve_watched(model: Model, ss, kind, done: str, failed: str) -> tuple[str, str]:
+    """Exudyn's SolveDynamic with solver ``kind`` on the prepared settings ``ss``, watched: a wheelset
+    leaving its contact table (|y| beyond the table: flange climbed) stops the run as ``derailed``;
+    a solver failure is ``failed`` (message ``failed``), never an exception. Exudyn's console output
+    is off during the run (it prints a performance warning on every run whose user functions
+    allocate memory, which all Python user functions do). Returns (status, message)."""
+    limits = [(model.index(f"{name}.y"), el.y_range, el) for name, el in model.elements.items() if el.y_range]
+    derailed = []
+
+    def prestep(mbs, t):
+        q = mbs.systemData.GetODE2Coordinates()
+        for i, (lo, hi), el in limits:
+            if not lo <= el.relative_y(t, q[i], q[el.track_index] if el.track_dofs else 0.0) <= hi:
+                derailed.append(t)
+                return False
+        return True
+
+    model.mbs.SetPreStepUserFunction(prestep)
+    status, message = "completed", done
+    print_to_console, exu.config.printToConsole = exu.config.printToConsole, False
+    try:
+        ok = exu.SolveDynamic(model.mbs, ss, solverType=kind, updateInitialValues=False)
+        if not ok and not derailed:
+            status, message = "failed", failed
+    except Exception as exc:  # noqa: BLE001 - report, never crash
+        status, message = "failed", f"solver failed: {exc}"
+    finally:
+        exu.config.printToConsole = print_to_console
+        model.mbs.SetPreStepUserFunction(0)
+    if derailed:
+        status = "derailed"
+        message = f"a wheelset left its contact table (flange climb / |y| beyond the table) at t = {derailed[0]:.4f} s"
+    return status, message
 
 
 def _sensor_history(model: Model):
