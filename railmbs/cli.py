@@ -230,7 +230,8 @@ def critical(
     if diagram is not None and method == "orbit":
         from .plots import plot_branches
 
-        plot_branches(res.branches, diagram, lin, title=f"{veh.name}: periodic branches")
+        plot_branches(res.branches, diagram, lin, title=f"{veh.name}: periodic branches",
+                      observe=f"of {res.run.get('observe', '')}")
     res.run["target"] = target
     res.run["params"] = param
     res.run["track"] = track

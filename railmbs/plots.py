@@ -50,9 +50,9 @@ def plot_branches(branches, path: str | Path, linear=None, title: str = "", obse
     for i, br in enumerate(branches):
         col = colours[i % len(colours)]
         v, a, st = br.speeds, br.amplitudes * 1e3, br.stable
+        ax.plot([], [], "-", color=col, label=br.name)
         for k in range(len(v) - 1):
-            ax.plot(v[k:k + 2], a[k:k + 2], "-" if st[k] and st[k + 1] else "--", color=col, lw=1.5,
-                    label=br.name if k == 0 else None)
+            ax.plot(v[k:k + 2], a[k:k + 2], "-" if st[k] and st[k + 1] else "--", color=col, lw=1.5)
         for b in br.bifurcations:
             ax.plot(b.speed, b.amplitude * 1e3, "^" if b.kind == "fold" else "s", color=col, ms=7)
             ax.annotate(f"{b.kind} {b.speed:.2f}", (b.speed, b.amplitude * 1e3), fontsize=7,

@@ -106,6 +106,7 @@ def _orbit(r: _Runner, v_start: float, orbit: OrbitOptions | None) -> None:
     v_lin = r.res.v_linear if math.isfinite(r.res.v_linear) else None
     opt = orbit or orbit_options_from(r.opt, v_start, v_lin)
     r.res.run["orbit_options"] = asdict(opt)
+    r.res.resolution = opt.fold_tol  # folds are located to this (m/s)
 
     def report(p):
         # as found; where the multipliers are unreliable the branch's stability is inferred later
