@@ -287,18 +287,46 @@ def bifurcation(
     param: list[str] = typer.Option([], "--param", help="builder parameter name=value (repeatable)"),
     png: Path = typer.Option(Path("bifurcation.png"), help="output plot (PNG)"),
     csv: Path | None = typer.Option(None, help="write the branch as CSV"),
+    method: str = typer.Option("continuation", help="continuation (the stable branch by runs) or orbit (stable "
+                               "and unstable periodic branches by shooting, folds and Hopf points marked)"),
 ) -> None:
     """Bifurcation diagram: stable periodic branch and the stationary branch's stability."""
     from .engine import assemble
-    from .plots import plot_bifurcation
-    from .stability import CriticalSpeedOptions
+    from .plots import plot_bifurcation, plot_branches
+    from .stability import CriticalSpeedOptions, linear_critical_speed, nonlinear_critical_speed
     from .stability.bifurcation import bifurcation_diagram
 
     route = _route(track)
     if not neutral >= 0:
         _fail(f"--neutral must be zero or positive (1/s), got {neutral}")
+    if method not in ("continuation", "orbit"):
+        _fail(f"--method must be continuation or orbit, got {method!r}")
     veh = _load(target, param)
     model = assemble(veh, v_min, route=route)
+    if method == "orbit":
+        try:
+            opt = CriticalSpeedOptions(t_run=t_run, v_min=v_min, t_sustain=t_sustain)
+        except ValueError as exc:
+            _fail(str(exc))
+        lin = linear_critical_speed(model, v_min, v_max, n=max(10, int((v_max - v_min) / speed_step) + 1),
+                                    neutral=neutral)
+        start = v_start if v_start is not None else min(1.05 * lin.v_linear, v_max) if lin.v_linear == lin.v_linear \
+            else v_max
+        bar, update = _progress_bar("orbit")
+        res = nonlinear_critical_speed(model, "orbit", v_start=start, v_linear=lin.v_linear, options=opt,
+                                       progress=update)
+        bar.close()
+        plot_branches(res.branches, png, lin, title=f"{veh.name}: periodic branches",
+                      observe=f"of {res.run.get('observe', '')}")
+        typer.echo(critical_summary(veh.name, lin, res))
+        typer.echo(f"plot written to {png}")
+        if csv is not None:
+            with open(csv, "w") as fh:
+                fh.write("branch,speed_m_s,amplitude_m,period_s,stable,stability\n")
+                for br in res.branches:
+                    for p in br.points:
+                        fh.write(f"{br.name},{p.speed:.6g},{p.amplitude:.6g},{p.period:.6g},{p.stable},{p.stability}\n")
+        return
     bar, update = _progress_bar("branch")
     try:
         opt = CriticalSpeedOptions(t_run=t_run, v_min=v_min, t_sustain=t_sustain)

@@ -113,6 +113,19 @@ def test_critical_command_by_periodic_orbits(tmp_path):
     assert png.stat().st_size > 1000
 
 
+def test_bifurcation_command_draws_the_computed_branches(tmp_path):
+    png, csv = tmp_path / "bif.png", tmp_path / "bif.csv"
+    res = runner.invoke(app, ["bifurcation", "vehicles/cooperrider.py:wickens_a_flanged", "--method", "orbit",
+                              "--v-min", "45", "--v-max", "49", "--v-start", "48", "--png", str(png),
+                              "--csv", str(csv)])
+    assert res.exit_code == 0, res.output
+    rows = csv.read_text().splitlines()
+    assert rows[0].startswith("branch,speed_m_s,amplitude_m,period_s,stable")
+    speeds = [float(r.split(",")[1]) for r in rows[1:]]
+    assert len(speeds) > 5 and min(speeds) > 46.2 and abs(min(speeds) - 46.271) < 2e-3
+    assert png.stat().st_size > 1000
+
+
 WS = "vehicles/cooperrider.py:wheelset"
 BAD_INPUT = [
     (["critical", "vehicles/cooperrider.py:nosuch"], "has no vehicle 'nosuch'"),
@@ -126,6 +139,7 @@ BAD_INPUT = [
     (["critical", "vehicles/cooperrider.py:truck", "--param", "primary_vertical_damping=-5"],
      "primary_vertical_damping must be zero or positive (N s/m)"),
     (["bifurcation", WS, "--t-sustain", "-1"], "t_sustain must be zero or positive (s)"),
+    (["bifurcation", WS, "--method", "ramping"], "--method must be continuation or orbit"),
     (["critical", WS, "--method", "shooting"], "--method must be continuation, ramping, sweep or orbit"),
     (["critical", WS, "--method", "orbit", "--orbit-step", "-1"], "step must be positive (s)"),
     (["critical", WS, "--method", "orbit", "--seed-speeds", "80,fast"], "--seed-speeds takes speeds in m/s"),
