@@ -49,7 +49,7 @@ def test_trivial_multiplier_is_one_on_a_smooth_case(smooth_flange):
     assert p.monodromy_error < 1e-6 and p.reliable and p.stable
     # the orbit is a fixed point of the flow over one period, on the section
     z = prob.reduce(p.state)
-    zT, _ = prob.propagate(z, p.period, p.speed)
+    zT, _ = prob.propagate(z, p.period, p.speed)  # the step count of the orbit's own period
     assert np.abs((zT - z) / prob.scale).max() < 1e-7
     assert z[prob.k] == 0.0
     # an independent check of the period and amplitude: a long run settles on the same cycle
@@ -93,7 +93,7 @@ def test_grazing_orbit_is_flagged_unreliable(cooperrider):
     c = np.zeros(u.size)
     c[jj] = 1.0
     N = prob.steps(p.period)
-    ug, it = prob.correct(u, p.jacobian, c, N)
+    ug, it, N = prob.solve(u, p.jacobian, c, N)
     g = prob.evaluate(ug, N, it)
     print(f"grazing orbit at {g.speed:.4f} m/s, kink {g.kink:.3g} (smooth orbit {p.kink:.2g})")
     assert g.speed == pytest.approx(V_C_WICKENS_A, abs=1e-3)
@@ -290,3 +290,29 @@ def test_branch_switching_at_the_hopf_point(cooperrider):
     small = [p for p in br.points if p.amplitude > 2e-5]
     assert all(p.speed < hopf.speed and not p.stable and p.reliable for p in small)
     assert res.status == "not_found"  # no stable orbit on this branch
+
+
+@pytest.mark.slow
+def test_seeding_run_length_does_not_change_the_orbit(rsgeo_truck):
+    """The issue's factor-1.8 example: from 4.5 mm at 120 m/s, continuation with 4 s runs reports
+    v_n = 57.50 m/s and with 10 s runs 102.50 m/s. As seeds for the shooting, both run lengths give
+    the same periodic orbit (the run only has to end near it)."""
+    orbits = []
+    for t_seed in (4.0, 10.0):
+        _, p = _orbit(rsgeo_truck, 120.0, 4.5e-3, 2.5e-4, t_seed=t_seed)
+        orbits.append(p)
+        print(f"seed {t_seed:g} s: T {p.period:.6f} s, amplitude {p.amplitude * 1e3:.5f} mm")
+    a, b = orbits
+    assert a.period == pytest.approx(b.period, rel=1e-9)
+    assert a.amplitude == pytest.approx(b.amplitude, rel=1e-9)
+    d = np.abs(a.state - b.state)
+    print(f"largest state difference {d.max():.3g} in {(rsgeo_truck.coordinate_names * 2)[int(np.argmax(d))]}, "
+          f"section values {a.section_value:.9f} / {b.section_value:.9f} m")
+    assert d.max() < 1e-9  # the same point of the same orbit (before the step count was tied to the period: 1e-5 m)
+    # both are periodic to the Newton tolerance (the residual in units of the 1 mm length scale)
+    for p in orbits:
+        prob = OrbitProblem(rsgeo_truck, options=ShootingOptions(step=2.5e-4))
+        z = prob.reduce(p.state)
+        zT, _ = prob.propagate(z, p.period, p.speed)  # the step count of the orbit's own period
+        print(f"residual {np.abs((zT - z) / prob.scale).max():.2g}, monodromy error {p.monodromy_error:.2g}")
+        assert np.abs((zT - z) / prob.scale).max() < 1e-6

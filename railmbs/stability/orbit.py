@@ -205,7 +205,7 @@ def solve_at_speed(prob: OrbitProblem, z: np.ndarray, T: float, V: float) -> Orb
     for attempt in range(2):
         J, *_ = prob.jacobian(u, N)
         try:
-            u, it = prob.correct(u, J, c, N)
+            u, it, N = prob.solve(u, J, c, N)
             return prob.evaluate(u, N, it)
         except SolveError as exc:
             if attempt or exc.last is None:
@@ -248,7 +248,7 @@ def seed_from_hopf(prob: OrbitProblem, V_H: float, amplitude: float) -> OrbitPoi
     jj = int(np.flatnonzero(prob.keep == prob.j)[0])
     c = np.zeros(u0.size)
     c[jj] = 1.0
-    u, it = prob.correct(u0, J, c, N)
+    u, it, N = prob.solve(u0, J, c, N)
     return prob.evaluate(u, N, it)
 
 
@@ -257,7 +257,7 @@ def _step(prob: OrbitProblem, p: OrbitPoint, tau: np.ndarray, step: float):
     """One predictor-corrector step of arclength ``step`` from orbit p along ``tau``: (orbit, secant,
     Newton iterations); raises SolveError."""
     N = prob.steps(p.period)
-    u, it = prob.correct(p.u + step * tau, p.jacobian, tau, N)
+    u, it, N = prob.solve(p.u + step * tau, p.jacobian, tau, N)
     secant = u - p.u
     if secant @ tau < 0.5 * step or np.linalg.norm(secant) > 2.0 * step:
         raise SolveError("the corrector left the predicted neighbourhood (another branch?)")
@@ -485,7 +485,7 @@ def locate_fold(prob: OrbitProblem, pts: list, k: int, opt: OrbitOptions) -> tup
         c = np.zeros(guess.size)
         c[jj] = 1.0
         try:
-            u, it = prob.correct(guess, near[3], c, N)
+            u, it, N = prob.solve(guess, near[3], c, N)
         except SolveError as exc:
             if best is None:
                 return None, f"Newton at fixed section value failed: {exc}"
@@ -498,8 +498,7 @@ def locate_fold(prob: OrbitProblem, pts: list, k: int, opt: OrbitOptions) -> tup
         v_prev = V
     if best is None:
         return None, "no parabola through the turning orbits"
-    fine = prob.steps(pts[k].period) if prob.opt.fold_step is None else \
-        max(1, int(np.ceil(prob.unpack(best[0])[1] / prob.opt.fold_step)))
+    fine = N if prob.opt.fold_step is None else max(1, int(np.ceil(prob.unpack(best[0])[1] / prob.opt.fold_step)))
     return prob.evaluate(best[0], N, best[1], monodromy_steps=fine), "newton"
 
 

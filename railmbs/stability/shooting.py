@@ -280,11 +280,28 @@ class OrbitProblem:
         return J, M, f_end, zT, kink
 
     # --- Newton -------------------------------------------------------------------------------
-    def correct(self, u0: np.ndarray, J0: np.ndarray, c: np.ndarray, steps: int) -> tuple[np.ndarray, int]:
+    def solve(self, u0: np.ndarray, J0: np.ndarray, c: np.ndarray, steps: int) -> tuple[np.ndarray, int, int]:
+        """:meth:`correct`, repeated until the number of integration steps is the one of the orbit's own
+        period (ceil(T / step)): the discrete map depends on it (on contact tables by 1e-4 of the
+        length scale per step), so without this two solves of the same orbit from different starts
+        would end on the maps of different step counts. Returns (u, iterations, steps)."""
+        u, total = u0, 0
+        for _ in range(4):
+            u, it = self.correct(u0, J0, c, steps, start=u)
+            total += it
+            n = self.steps(self.unpack(u)[1])
+            if n == steps:
+                return u, total, steps
+            steps = n
+        raise SolveError(f"the step count does not settle (period {self.unpack(u)[1]:.6g} s)", last=u)
+
+    def correct(self, u0: np.ndarray, J0: np.ndarray, c: np.ndarray, steps: int,
+                start: np.ndarray | None = None) -> tuple[np.ndarray, int]:
         """Newton's method (Broyden updates of ``J0`` between steps) on residual = 0 together with
         c . (u - u0) = 0 (c: a unit vector in scaled unknowns: the branch tangent for pseudo-arclength
-        steps, a unit vector to hold one unknown). Returns (u, iterations)."""
-        u = u0.copy()
+        steps, a unit vector to hold one unknown), from ``start`` (default u0), ``steps`` integration
+        steps per period. Returns (u, iterations)."""
+        u = (u0 if start is None else start).copy()
         J = J0.copy()
         G = self.residual(u, steps)
         for it in range(1, self.opt.max_newton + 1):
