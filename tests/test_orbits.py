@@ -256,9 +256,10 @@ def test_rsgeo_truck_hunting_orbit_is_the_runs_limit_cycle(rsgeo_truck):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="measured: from 65 m/s (7.53 mm) the flange branch is followed down to "
-                   "63.00 m/s (7.63 mm; in other runs a run bridged on to 61.0 m/s, 7.70 mm), where Newton's method "
-                   "no longer converges on the single-point RSGEO table's contact jumps (7.4-7.9 mm); status "
-                   "'unreliable', no fold located (published v_n 53.97 m/s; continuation 57.50 m/s)")
+                   "about 63 m/s (7.63 mm; in one run a bridging run went on to 61.0 m/s, 7.70 mm), where "
+                   "Newton's method no longer converges on the single-point RSGEO table's contact jumps "
+                   "(7.4-7.9 mm); status 'unreliable', no fold located (published v_n 53.97 m/s; continuation "
+                   "57.50 m/s)")
 def test_rsgeo_truck_v_n_by_orbits_reproduces_the_published_speed(rsgeo_truck):
     opt = OrbitOptions(seed_speeds=(65.0,), seed_amplitudes=(7.5e-3,), seed_time=8.0, v_min=50.0, v_max=66.0,
                        max_points=20)

@@ -256,8 +256,8 @@ def seed_from_hopf(prob: OrbitProblem, V_H: float, amplitude: float) -> OrbitPoi
 def _step(prob: OrbitProblem, p: OrbitPoint, tau: np.ndarray, step: float):
     """One predictor-corrector step of arclength ``step`` from orbit p along ``tau``: (orbit, secant,
     Newton iterations); raises SolveError."""
-    N = prob.steps(p.period)
-    u, it, N = prob.solve(p.u + step * tau, p.jacobian, tau, N)
+    N = p.steps  # the branch keeps its seed's step count
+    u, it = prob.correct(p.u + step * tau, p.jacobian, tau, N)
     secant = u - p.u
     if secant @ tau < 0.5 * step or np.linalg.norm(secant) > 2.0 * step:
         raise SolveError("the corrector left the predicted neighbourhood (another branch?)")
@@ -465,7 +465,7 @@ def locate_fold(prob: OrbitProblem, pts: list, k: int, opt: OrbitOptions) -> tup
     lowest = pts[k].speed < pts[k - 1].speed  # a fold at a minimum of speed along the branch
     sign = 1.0 if lowest else -1.0
     data = [(p.section_value, p.speed, p.u, p.jacobian) for p in pts[k - 1:k + 2]]
-    N = prob.steps(pts[k].period)
+    N = pts[k].steps
     v_prev, best = np.inf, None
     for _ in range(8):
         pick = sorted(data, key=lambda d: sign * d[1])[:3]
@@ -485,7 +485,7 @@ def locate_fold(prob: OrbitProblem, pts: list, k: int, opt: OrbitOptions) -> tup
         c = np.zeros(guess.size)
         c[jj] = 1.0
         try:
-            u, it, N = prob.solve(guess, near[3], c, N)
+            u, it = prob.correct(guess, near[3], c, N)
         except SolveError as exc:
             if best is None:
                 return None, f"Newton at fixed section value failed: {exc}"

@@ -106,7 +106,8 @@ class OrbitPoint:
     circle beyond the neutral band; see ``stability``), ``reliable`` (kink and monodromy error below
     their tolerances), ``stability``: ``"multipliers"`` when ``stable`` comes from reliable
     multipliers, ``"inferred"`` when it was carried along the branch from reliable orbits or the
-    seeding run, changing at folds (set by the continuation), ``note``: set where the
+    seeding run, changing at folds (set by the continuation), ``steps``: integration steps per
+    period of the discrete map it is an orbit of, ``note``: set where the
     continuation stepped over a non-smooth point to reach this orbit, ``tangent`` (unit
     tangent of the branch in scaled unknowns, last entry the speed), ``newton`` (iterations of the
     solve), ``section_value`` (m, observed coordinate on the section)."""
@@ -126,6 +127,7 @@ class OrbitPoint:
     monodromy_error: float = 0.0
     stability: str = "multipliers"
     note: str = ""
+    steps: int = 0
     u: np.ndarray = field(default=None, repr=False)
     jacobian: np.ndarray = field(default=None, repr=False)
 
@@ -284,7 +286,9 @@ class OrbitProblem:
         """:meth:`correct`, repeated until the number of integration steps is the one of the orbit's own
         period (ceil(T / step)): the discrete map depends on it (on contact tables by 1e-4 of the
         length scale per step), so without this two solves of the same orbit from different starts
-        would end on the maps of different step counts. Returns (u, iterations, steps)."""
+        would end on the maps of different step counts. For seeds; along a branch the step count of
+        its seed is kept (changing it as the period drifts would put steps of 1e-4 into the branch,
+        larger than the continuation steps near a fold). Returns (u, iterations, steps)."""
         u, total = u0, 0
         for _ in range(4):
             u, it = self.correct(u0, J0, c, steps, start=u)
@@ -347,7 +351,7 @@ class OrbitProblem:
         err = float(np.linalg.norm((M @ f_end - f_end) / self.scale) / np.linalg.norm(f_end / self.scale))
         reliable = kink < self.opt.kink_tol and err < self.opt.monodromy_tol
         return OrbitPoint(V, T, amp, self.state(z), mu, trivial, kink, stable, reliable, float(z[self.j]), tangent,
-                          newton, monodromy_error=err, u=u.copy(), jacobian=J)
+                          newton, monodromy_error=err, steps=steps, u=u.copy(), jacobian=J)
 
 
 def null_vector(J: np.ndarray, hint: np.ndarray | None = None) -> np.ndarray:
