@@ -16,7 +16,7 @@ import exudyn as exu
 import numpy as np
 
 from .model import Model
-from .solve import IMPLICIT_SPECTRAL_RADIUS, _sensor_history, _set_state, _settings, solve_watched
+from .solve import IMPLICIT_SPECTRAL_RADIUS, _sensor_history, solve_watched, start_run
 
 FLOW_SOLVERS = ("rk4", "implicit")
 
@@ -58,14 +58,8 @@ def flow(model: Model, state: np.ndarray, t_end: float, speed: float, steps: int
     if solver not in FLOW_SOLVERS:
         raise ValueError(f"solver must be one of {FLOW_SOLVERS}, got {solver!r}")
     model.set_speed(speed, 0.0, 0.0)
-    x0 = np.asarray(state, float)
+    x0, ss = start_run(model, state)
     n = model.n_coordinates
-    if x0.shape != (2 * n,):
-        raise ValueError(f"state must have {2 * n} entries (coordinates and velocities), got {x0.shape}")
-    for el in model.elements.values():
-        el.out_of_table = False
-    _set_state(model, x0)
-    ss = _settings(model)
     ti = ss.timeIntegration
     ti.startTime, ti.endTime = 0.0, float(t_end)
     ti.numberOfSteps = int(steps)

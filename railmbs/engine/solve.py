@@ -305,14 +305,8 @@ def simulate(model: Model, t_end: float, state: np.ndarray | None = None, speed:
         speed = model.speed.v0
     model.set_speed(speed, accel, 0.0, position)
     s_start = model.position
-    x0 = model.state_vector() if state is None else np.asarray(state, float)
+    x0, ss = start_run(model, model.state_vector() if state is None else state)
     n = model.n_coordinates
-    if x0.shape != (2 * n,):
-        raise ValueError(f"state must have {2 * n} entries (coordinates and velocities), got {x0.shape}")
-    for el in model.elements.values():
-        el.out_of_table = False
-    _set_state(model, x0)
-    ss = _settings(model)
     ti = ss.timeIntegration
     ti.startTime = 0.0
     ti.endTime = float(t_end)
@@ -355,6 +349,19 @@ def simulate(model: Model, t_end: float, state: np.ndarray | None = None, speed:
                 "solver": "Exudyn DOPRI5" if solver == "dopri5" else "Exudyn generalized-alpha, fixed step",
                 "exudyn": exu.config.Version()}
     return traj
+
+
+def start_run(model: Model, state) -> tuple[np.ndarray, exu.SimulationSettings]:
+    """The checked start state (length 2 n, SI) set into Exudyn, the contact tables' out-of-range flags
+    cleared, and fresh quiet simulation settings."""
+    x0 = np.asarray(state, float)
+    n = model.n_coordinates
+    if x0.shape != (2 * n,):
+        raise ValueError(f"state must have {2 * n} entries (coordinates and velocities), got {x0.shape}")
+    for el in model.elements.values():
+        el.out_of_table = False
+    _set_state(model, x0)
+    return x0, _settings(model)
 
 
 def solve_watched(model: Model, ss, kind, done: str, failed: str) -> tuple[str, str]:
