@@ -204,9 +204,8 @@ def critical(
         _fail(f"--seed-speeds must be positive (m/s), got {seed_speeds!r}")
 
     def orbit_options(v0: float, v_lin: float):
-        o = replace(orbit_options_from(opt, v0, v_lin if hopf and v_lin == v_lin else None), shooting=shooting,
-                    seed_speeds=speeds, v_max=min(1.3 * v0, v_max))
-        return replace(o, hopf_speeds=tuple(v for v in o.hopf_speeds if v < o.v_max))
+        return replace(orbit_options_from(opt, v0, v_lin if hopf and v_lin == v_lin else None, v_max),
+                       shooting=shooting, seed_speeds=speeds)
 
     veh = _load(target, param)
     typer.echo(f"railmbs {__version__}: {veh.name} on {track}")

@@ -87,13 +87,10 @@ def test_grazing_orbit_is_flagged_unreliable(cooperrider):
     prob, p = _orbit(model, 48.0, 12e-3, 1e-4)
     assert p.reliable
     # the orbit whose section value (its largest y) is the clearance
-    jj = int(np.flatnonzero(prob.keep == prob.j)[0])
     u = p.u.copy()
-    u[jj] = 9.1e-3 / prob.scale[prob.j]
-    c = np.zeros(u.size)
-    c[jj] = 1.0
+    u[prob.section_unknown] = 9.1e-3 / prob.scale[prob.j]
     N = prob.steps(p.period)
-    ug, it, N = prob.solve(u, p.jacobian, c, N)
+    ug, it, N = prob.solve(u, p.jacobian, prob.hold(prob.section_unknown), N)
     g = prob.evaluate(ug, N, it)
     print(f"grazing orbit at {g.speed:.4f} m/s, kink {g.kink:.3g} (smooth orbit {p.kink:.2g})")
     assert g.speed == pytest.approx(V_C_WICKENS_A, abs=1e-3)

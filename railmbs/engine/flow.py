@@ -16,7 +16,7 @@ import exudyn as exu
 import numpy as np
 
 from .model import Model
-from .solve import IMPLICIT_SPECTRAL_RADIUS, _sensor_history, solve_watched, start_run
+from .solve import _sensor_history, implicit_settings, solve_watched, start_run
 
 FLOW_SOLVERS = ("rk4", "implicit")
 
@@ -69,11 +69,7 @@ def flow(model: Model, state: np.ndarray, t_end: float, speed: float, steps: int
         ti.explicit.computeEndOfStepAccelerations = False
         kind = exu.DynamicSolverType.RK44
     else:
-        ti.generalizedAlpha.spectralRadius = IMPLICIT_SPECTRAL_RADIUS
-        ti.newton.relativeTolerance = newton_tol
-        ti.newton.absoluteTolerance = newton_tol
-        ti.newton.useModifiedNewton = False
-        kind = exu.DynamicSolverType.GeneralizedAlpha
+        kind = implicit_settings(ti, newton_tol, newton_tol, modified_newton=False)
     status, message = solve_watched(model, ss, kind, f"integrated {t_end:g} s in {steps} steps",
                                     f"Exudyn's {solver} integration did not complete (Newton failure)")
     sd = model.mbs.systemData

@@ -322,12 +322,7 @@ def simulate(model: Model, t_end: float, state: np.ndarray | None = None, speed:
         ti.explicit.computeEndOfStepAccelerations = False
         kind = exu.DynamicSolverType.DOPRI5
     else:
-        ti.automaticStepSize = False
-        ti.generalizedAlpha.spectralRadius = IMPLICIT_SPECTRAL_RADIUS
-        ti.newton.relativeTolerance = rtol
-        ti.newton.absoluteTolerance = atol
-        ti.newton.useModifiedNewton = True
-        kind = exu.DynamicSolverType.GeneralizedAlpha
+        kind = implicit_settings(ti, rtol, atol, modified_newton=True)
     status, message = solve_watched(model, ss, kind, f"integrated {t_end:g} s",
                                     f"Exudyn's {solver} solver did not complete (step size or Newton failure)")
     t, q, v = _sensor_history(model)
@@ -349,6 +344,17 @@ def simulate(model: Model, t_end: float, state: np.ndarray | None = None, speed:
                 "solver": "Exudyn DOPRI5" if solver == "dopri5" else "Exudyn generalized-alpha, fixed step",
                 "exudyn": exu.config.Version()}
     return traj
+
+
+def implicit_settings(ti, rtol: float, atol: float, modified_newton: bool):
+    """Generalized-alpha with a fixed step (spectral radius IMPLICIT_SPECTRAL_RADIUS) and Newton
+    tolerances ``rtol``/``atol`` on Exudyn's time-integration settings ``ti``; returns the solver type."""
+    ti.automaticStepSize = False
+    ti.generalizedAlpha.spectralRadius = IMPLICIT_SPECTRAL_RADIUS
+    ti.newton.relativeTolerance = rtol
+    ti.newton.absoluteTolerance = atol
+    ti.newton.useModifiedNewton = modified_newton
+    return exu.DynamicSolverType.GeneralizedAlpha
 
 
 def start_run(model: Model, state) -> tuple[np.ndarray, exu.SimulationSettings]:

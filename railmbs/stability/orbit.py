@@ -35,9 +35,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..engine import Model
+from ..engine import Model, linearise
 from ..engine.flow import flow
-from .runs import CriticalSpeedOptions, disturbed_everywhere
+from .runs import CriticalSpeedOptions, disturbed_everywhere, start_disturbances
 from .shooting import OrbitPoint, OrbitProblem, ShootingOptions, SolveError, section_crossings
 
 FOLD_TANGENT = 1e-3  # |dV/ds| (scaled) one side of a fold must exceed
@@ -177,7 +177,7 @@ def seed_from_run(prob: OrbitProblem, V: float, x0: np.ndarray, t_run: float, th
         return f"seeding run at {V:.2f} m/s ended {res.status}: {res.message}"
     i = m.index(prob.observe)
     y, yd, t = res.q[:, i], res.v[:, i], res.t
-    k = section_crossings(t, yd)
+    k = section_crossings(yd)
     if k.size < 3:
         return f"no oscillation through the section in the seeding run at {V:.2f} m/s"
     w = yd[k] / (yd[k] - yd[k + 1])  # linear interpolation to yd = 0
@@ -200,8 +200,7 @@ def solve_at_speed(prob: OrbitProblem, z: np.ndarray, T: float, V: float) -> Orb
     the Broyden iterations do not converge, once more from where they ended with a new Jacobian."""
     N = prob.steps(T)
     u = prob.pack(z, T, V)
-    c = np.zeros(u.size)
-    c[-1] = 1.0
+    c = prob.hold(-1)
     for attempt in range(2):
         J, *_ = prob.jacobian(u, N)
         try:
@@ -220,8 +219,6 @@ def seed_from_hopf(prob: OrbitProblem, V_H: float, amplitude: float) -> OrbitPoi
     positive frequency), phased so the observed coordinate's velocity is zero and scaled to
     ``amplitude`` (m) in it, period 2 pi / omega; then Newton's method for the orbit with that
     section value, the speed free (near a Hopf point the speed is a function of the amplitude)."""
-    from ..engine import linearise
-
     model = prob.model
     lm = linearise(model, state=prob.template, speed=V_H)
     osc = np.flatnonzero(lm.eigenvalues.imag > 1e-3)
@@ -245,10 +242,7 @@ def seed_from_hopf(prob: OrbitProblem, V_H: float, amplitude: float) -> OrbitPoi
     N = prob.steps(T)
     u0 = prob.pack(z, T, V_H)
     J, *_ = prob.jacobian(u0, N)
-    jj = int(np.flatnonzero(prob.keep == prob.j)[0])
-    c = np.zeros(u0.size)
-    c[jj] = 1.0
-    u, it, N = prob.solve(u0, J, c, N)
+    u, it, N = prob.solve(u0, J, prob.hold(prob.section_unknown), N)
     return prob.evaluate(u, N, it)
 
 
@@ -461,7 +455,7 @@ def locate_fold(prob: OrbitProblem, pts: list, k: int, opt: OrbitOptions) -> tup
     """The fold near the turning orbit pts[k]: orbits at fixed section values s of the observed
     coordinate (a regular parameter through a fold), V(s) fitted as a parabola through the three
     of lowest (or highest) speed, until the vertex speed moves by less than ``fold_tol``."""
-    jj = int(np.flatnonzero(prob.keep == prob.j)[0])
+    jj = prob.section_unknown
     lowest = pts[k].speed < pts[k - 1].speed  # a fold at a minimum of speed along the branch
     sign = 1.0 if lowest else -1.0
     data = [(p.section_value, p.speed, p.u, p.jacobian) for p in pts[k - 1:k + 2]]
@@ -482,10 +476,8 @@ def locate_fold(prob: OrbitProblem, pts: list, k: int, opt: OrbitOptions) -> tup
         near = min(data, key=lambda d: abs(d[0] - s_new))
         guess = near[2].copy()
         guess[jj] = s_new / prob.scale[prob.j]
-        c = np.zeros(guess.size)
-        c[jj] = 1.0
         try:
-            u, it = prob.correct(guess, near[3], c, N)
+            u, it = prob.correct(guess, near[3], prob.hold(jj), N)
         except SolveError as exc:
             if best is None:
                 return None, f"Newton at fixed section value failed: {exc}"
@@ -527,8 +519,8 @@ def locate_bifurcations(prob: OrbitProblem, br: Branch, opt: OrbitOptions) -> No
         a, b = pts[k], pts[k + 1]
         if not (a.reliable and b.reliable):
             continue
-        na = int(np.sum(np.log(np.abs(a.multipliers)) / a.period > prob.opt.neutral))
-        nb = int(np.sum(np.log(np.abs(b.multipliers)) / b.period > prob.opt.neutral))
+        na = int(np.sum(a.floquet_exponents > prob.opt.neutral))
+        nb = int(np.sum(b.floquet_exponents > prob.opt.neutral))
         near_fold = any(abs(f.index - k) <= 1 or abs(f.index - k - 1) <= 1 for f in br.folds())
         if na != nb and not (near_fold and abs(na - nb) == 1):
             more = a if na > nb else b
@@ -644,7 +636,8 @@ def orbit_search(model: Model, v_start: float, options: OrbitOptions | None = No
         if twin is not None:
             log.append(f"{label}: on {twin} (amplitude {amp * 1e3:.2f} mm, period {T:.4f} s)")
             continue
-        prob.period_scale = T if not branches else prob.period_scale
+        if not branches:
+            prob.period_scale = T
         try:
             p0 = solve_at_speed(prob, z, T, V)
         except SolveError as exc:
@@ -680,14 +673,14 @@ def orbit_search(model: Model, v_start: float, options: OrbitOptions | None = No
     return OrbitSearch(branches, float(v), status, msg, log, runs, sim)
 
 
-def orbit_options_from(options: CriticalSpeedOptions, v_start: float, v_linear: float | None = None) -> OrbitOptions:
+def orbit_options_from(options: CriticalSpeedOptions, v_start: float, v_linear: float | None = None,
+                       v_max: float = np.inf) -> OrbitOptions:
     """The orbit method's options from the run-based ones: seeding runs of ``t_run`` (s) from
     ``disturbance`` (m; ``extended``: 0.5, 1 and 1.5 times it, both signs), decay threshold, the
-    speed range [v_min, 1.3 v_start] (m/s), and branch switching at the Hopf point ``v_linear``
-    (m/s) when it is given and inside the range."""
-    d = options.disturbance
-    amps = (0.5 * d, d, 1.5 * d, -0.5 * d, -d, -1.5 * d) if options.extended else (d,)
-    v_max = 1.3 * v_start
+    speed range [v_min, min(1.3 v_start, v_max)] (m/s), and branch switching at the Hopf point
+    ``v_linear`` (m/s) when it is given and inside the range."""
+    amps = tuple(start_disturbances(options))
+    v_max = min(1.3 * v_start, v_max)
     hopf = (float(v_linear),) if v_linear is not None and options.v_min < v_linear < v_max else ()
     return OrbitOptions(seed_amplitudes=amps, seed_time=options.t_run, decay_threshold=options.decay_threshold,
                         v_min=options.v_min, v_max=v_max, hopf_speeds=hopf)

@@ -192,6 +192,16 @@ def classify(traj, observe: str, threshold: float, steady_tolerance: float = 0.0
     return "hunting", a2
 
 
+def start_disturbances(options: CriticalSpeedOptions) -> list[float]:
+    """Lateral start disturbances (m): ``disturbance``, or with ``extended`` 0.5, 1 and 1.5 times it,
+    both signs."""
+    d = options.disturbance
+    if not options.extended:
+        return [d]
+    amps = [0.5 * d, d, 1.5 * d]
+    return amps + [-a for a in amps]
+
+
 def disturbed_everywhere(model: Model, amplitude: float) -> np.ndarray:
     """Steady state with every body's lateral coordinate (if free) displaced by ``amplitude`` (m).
 

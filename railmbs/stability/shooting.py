@@ -136,10 +136,6 @@ class OrbitPoint:
         """ln|mu| / T (1/s) of the nontrivial multipliers."""
         return np.log(np.abs(self.multipliers)) / self.period
 
-    @property
-    def unstable_count(self) -> int:
-        return int(np.sum(np.abs(self.multipliers) > 1.0)) if self.multipliers.size else 0
-
     def summary(self) -> dict:
         mu = self.multipliers
         return {"speed_m_s": float(self.speed), "period_s": float(self.period), "amplitude_m": float(self.amplitude),
@@ -166,12 +162,11 @@ class OrbitProblem:
 
     def __init__(self, model: Model, observe: str | None = None, options: ShootingOptions | None = None,
                  period_scale: float = 0.2):
-        if model.track_is_curved() and model.route is not None and not model.route.is_straight:
-            from ..engine.solve import _track_constant
+        from ..engine.solve import _track_constant
 
-            if not _track_constant(model, model.position, model.position + 1e3):
-                raise ValueError("periodic orbits need track that stays the same along the run (straight track or "
-                                 "one circular curve)")
+        if model.track_is_curved() and not _track_constant(model, model.position, model.position + 1e3):
+            raise ValueError("periodic orbits need track that stays the same along the run (straight track or "
+                             "one circular curve)")
         self.model = model
         self.opt = options or ShootingOptions()
         ws = model.vehicle.wheelsets
@@ -192,6 +187,7 @@ class OrbitProblem:
         self.scale = np.concatenate([np.full(self.pos.size, self.opt.length_scale),
                                      np.full(self.vel.size, self.opt.length_scale * omega)])
         self.keep = np.array([i for i in range(self.n) if i != self.k], dtype=int)
+        self.section_unknown = int(np.flatnonzero(self.keep == self.j)[0])  # the observed coordinate in u
         self.runs = 0
         self.simulated = 0.0
 
@@ -216,6 +212,13 @@ class OrbitProblem:
         z = np.zeros(self.n)
         z[self.keep] = u[:-2] * self.scale[self.keep]
         return z, float(u[-2] * self.period_scale), float(u[-1] * self.opt.speed_scale)
+
+    def hold(self, index: int) -> np.ndarray:
+        """Unit vector of unknown ``index`` (scaled unknowns; -1: the speed): the constraint of
+        :meth:`correct` that keeps that unknown at its start value."""
+        c = np.zeros(self.n + 1)
+        c[index] = 1.0
+        return c
 
     def steps(self, T: float) -> int:
         return max(1, int(np.ceil(T / self.opt.step)))
@@ -247,9 +250,10 @@ class OrbitProblem:
 
     def jacobian(self, u: np.ndarray, steps: int):
         """Scaled Jacobian of the residual with respect to ``u`` (n x (n + 1)), the monodromy matrix
-        (SI, n x n), the vector field at the section (SI), the end state and the kink measure."""
+        (SI, n x n), the vector field at the section (SI), the end state, the kink measure and the
+        recorded base run (``record`` outputs over the period)."""
         z, T, V = self.unpack(u)
-        zT, _ = self.propagate(z, T, V, steps)
+        zT, rec = self.propagate(z, T, V, steps, record=self.opt.record)
         h = self.opt.fd_step
         Mf = np.empty((self.n, self.n))
         Mb = np.empty((self.n, self.n))
@@ -279,7 +283,7 @@ class OrbitProblem:
         J[:, :-2] = Ms[:, self.keep]
         J[:, -2] = PT * self.period_scale / self.scale
         J[:, -1] = PV * self.opt.speed_scale / self.scale
-        return J, M, f_end, zT, kink
+        return J, M, f_end, zT, kink, rec
 
     # --- Newton -------------------------------------------------------------------------------
     def solve(self, u0: np.ndarray, J0: np.ndarray, c: np.ndarray, steps: int) -> tuple[np.ndarray, int, int]:
@@ -332,7 +336,7 @@ class OrbitProblem:
                  monodromy_steps: int | None = None) -> OrbitPoint:
         """The orbit at converged unknowns ``u``: Jacobian, multipliers, amplitude, tangent; the
         monodromy matrix from runs of ``monodromy_steps`` steps (default ``steps``)."""
-        J, M, f_end, zT, kink = self.jacobian(u, monodromy_steps or steps)
+        J, M, f_end, zT, kink, rec = self.jacobian(u, monodromy_steps or steps)
         z, T, V = self.unpack(u)
         mu_all, vecs = np.linalg.eig(M)
         # the trivial multiplier: the eigenvector closest to the flow direction
@@ -343,9 +347,9 @@ class OrbitProblem:
         Pm = (np.eye(self.n) - np.outer(f_end, np.eye(self.n)[self.k]) / f_end[self.k]) @ M
         mu = np.linalg.eigvals(Pm[np.ix_(self.keep, self.keep)])
         mu = mu[np.argsort(-np.abs(mu), kind="stable")]
-        growth = np.log(np.abs(mu)) / T
-        stable = bool(np.all(growth <= self.opt.neutral))
-        _, rec = self.propagate(z, T, V, steps, record=self.opt.record)
+        stable = bool(np.all(np.log(np.abs(mu)) / T <= self.opt.neutral))
+        if monodromy_steps not in (None, steps):  # the amplitude on the orbit's own discrete map
+            _, rec = self.propagate(z, T, V, steps, record=self.opt.record)
         amp = half_range(rec.q[:, self.model.index(self.observe)])
         tangent = null_vector(J, tangent_hint)
         err = float(np.linalg.norm((M @ f_end - f_end) / self.scale) / np.linalg.norm(f_end / self.scale))
@@ -367,7 +371,7 @@ def null_vector(J: np.ndarray, hint: np.ndarray | None = None) -> np.ndarray:
     return t / np.linalg.norm(t)
 
 
-def section_crossings(t: np.ndarray, v: np.ndarray) -> np.ndarray:
+def section_crossings(v: np.ndarray) -> np.ndarray:
     """Indices k where the velocity ``v`` passes from positive to non-positive between k and k + 1
     (maxima of the observed coordinate)."""
     return np.flatnonzero((v[:-1] > 0) & (v[1:] <= 0))

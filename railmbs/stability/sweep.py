@@ -7,15 +7,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .runs import _bisect, _Runner, disturbed_everywhere
+from .runs import _bisect, _Runner, disturbed_everywhere, start_disturbances
 
 
 def _sweep_states(r: _Runner) -> list[np.ndarray]:
-    amps = [r.opt.disturbance]
-    if r.opt.extended:
-        amps = [0.5 * r.opt.disturbance, r.opt.disturbance, 1.5 * r.opt.disturbance]
-        amps += [-a for a in amps]
-    return [disturbed_everywhere(r.model, a) for a in amps]
+    return [disturbed_everywhere(r.model, a) for a in start_disturbances(r.opt)]
 
 
 def _sweep(r: _Runner, v_start: float) -> None:
