@@ -314,3 +314,15 @@ def test_seeding_run_length_does_not_change_the_orbit(rsgeo_truck):
         zT, _ = prob.propagate(z, p.period, p.speed)  # the step count of the orbit's own period
         print(f"residual {np.abs((zT - z) / prob.scale).max():.2g}, monodromy error {p.monodromy_error:.2g}")
         assert np.abs((zT - z) / prob.scale).max() < 1e-6
+
+
+def test_crossing_kind_is_read_from_the_multiplier_that_left_the_unit_circle():
+    """Measured on the RSGEO truck at 59.3 m/s: a complex pair met on the negative real axis and split
+    into -1.134 and -0.650 while another pair sat at modulus 0.92; the crossing is a period doubling,
+    although the pair inside lies nearer the circle."""
+    from railmbs.stability.orbit import _classify
+
+    pair = 0.92 * np.exp(1j * np.array([2.15, -2.15]))
+    assert _classify(np.array([-1.134, *pair, -0.650])) == "period-doubling"
+    assert _classify(np.array([1.05 * np.exp(0.4j), 1.05 * np.exp(-0.4j), 0.5])) == "neimark-sacker"
+    assert _classify(np.array([1.2, -0.3, 0.1])) == "branch-point"

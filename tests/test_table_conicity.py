@@ -159,3 +159,34 @@ def test_rsgeo_table_for_the_engine_reproduces_its_ellipses_and_geometry():
 def test_unknown_cooperrider_table_is_refused(cooperrider):
     with pytest.raises(ValueError, match="table must be"):
         cooperrider.truck(table="kik")
+
+
+def test_smoothing_removes_the_rsgeo_jumps_and_row_noise():
+    """The published table's contact point jumps at 7.365 and 7.805 mm (contact angle +0.025 rad in one
+    0.01 mm row), and its 8-digit rows make the contact angle's slope change by about 12 % from row to
+    row. Smoothed with a 0.1 mm Gaussian: no row-to-row step within 0.3 mm of a jump exceeds a fifth of
+    the jump, the median row-to-row change of the slope on the tread falls more than tenfold, and the
+    rolling radius on the tread moves by less than 5e-6 m (measured 3.4e-6 m at 3.9 mm)."""
+    from railmbs.contact import rsgeo_contact_table
+
+    rs = read_rsgeo(DATA / "contact" / "rsgeo_s1002_uic60_1in40_dytsi.dat")
+    ct = rsgeo_contact_table(rs, E=2.1e11, nu=0.27, r0=0.425)
+    jumps = [j for j in ct.jumps() if j.side == "left"]
+    assert [round(j.y * 1e3, 3) for j in jumps] == [7.365, 7.805]
+    sm = ct.smoothed(1e-4)
+    assert ct.smoothed(0.0) is ct and sm.description["smoothing_m"] == 1e-4
+    assert sm.jumps() == []
+    raw_step, sm_step = np.abs(np.diff(ct["left_delta"])), np.abs(np.diff(sm["left_delta"]))
+    mid = 0.5 * (ct.y[1:] + ct.y[:-1])
+    for j in jumps:
+        near = np.abs(mid - j.y) < 0.3e-3
+        assert raw_step[near].max() > 0.02
+        assert sm_step[near].max() < 0.2 * raw_step[near].max()
+    tread = (ct.y > 0) & (ct.y < 7e-3)
+    rough = [np.median(np.abs(np.diff(t["left_delta"], 2))[tread[1:-1]]) for t in (ct, sm)]
+    assert rough[1] < 0.1 * rough[0]
+    assert np.abs(sm["left_r"] - ct["left_r"])[np.abs(ct.y) < 6e-3].max() < 5e-6
+    with pytest.raises(ValueError, match="width"):
+        ct.smoothed(-1e-4)
+    with pytest.raises(ValueError, match="in mm"):
+        ct.smoothed(0.1)

@@ -143,40 +143,44 @@ def _truck_elements(tag: str, x_frame: float, upper: str, d_vertical: float = D4
     return frame, wheelsets, elements
 
 
-def _table(table: str, table_dy: float, nu: float):
+def _table(table: str, table_dy: float, nu: float, smoothing: float = 0.0):
     if table == "railmbs":
-        return contact_table(table_dy)
+        return contact_table(table_dy).smoothed(smoothing)
     if table == "rsgeo":
-        return rsgeo_table(nu)
+        return rsgeo_table(nu).smoothed(smoothing)
     raise ValueError(f"table must be 'railmbs' (our S1002/UIC60 1:40 geometry) or 'rsgeo' (DYTSI's RSGEO file), "
                      f"got {table!r}")
 
 
 def truck(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU, table_dy: float = 1e-5,
           normal: str = "elastic", two_point: bool = True, table: str = "railmbs",
-          primary_vertical_damping: float = D4) -> VehicleSpec:
+          primary_vertical_damping: float = D4, smoothing: float = 0.0) -> VehicleSpec:
     """The Cooperrider truck alone under a car body held fixed (sheet §5); frame centre at x = 0.
 
     ``table="rsgeo"`` uses the published model's RSGEO table (single-point contact).
     ``primary_vertical_damping`` (N s/m, each of the four primary vertical dampers; the sheet has
     none): the published model added pitch dampers of unknown size; without them the frame's
-    pitch/bounce mode (7.9 Hz) is damped only through the contact."""
+    pitch/bounce mode (7.9 Hz) is damped only through the contact.
+    ``smoothing`` (m): standard deviation of a Gaussian smoothing of the table along y
+    (:meth:`~railmbs.contact.ContactTable.smoothed`), which makes the single-point RSGEO table's
+    contact-point jumps continuous for the periodic-orbit method."""
     frame, wheelsets, elements = _truck_elements("truck", 0.0, "ground", primary_vertical_damping)
-    contact = TableContact(_table(table, table_dy, nu), E=E_STEEL, nu=nu, two_point=two_point)
+    contact = TableContact(_table(table, table_dy, nu, smoothing), E=E_STEEL, nu=nu, two_point=two_point)
     wheel_load = (2 * F_PRIM + M_WS * G_ACC) / 2  # 66 602.3 N (§2.3)
     return VehicleSpec("Cooperrider truck", (frame, *wheelsets), tuple(elements), contact, _creep(law, G, nu, mu),
                        normal=normal, wheel_load=wheel_load)
 
 
 def car(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU, table_dy: float = 1e-5,
-        normal: str = "elastic", table: str = "railmbs") -> VehicleSpec:
+        normal: str = "elastic", table: str = "railmbs", smoothing: float = 0.0) -> VehicleSpec:
     """The four-axle Cooperrider car: car body on two trucks at x = +-7.5 m.
 
-    ``table="rsgeo"`` uses the published model's RSGEO table (single-point contact)."""
+    ``table="rsgeo"`` uses the published model's RSGEO table (single-point contact); ``smoothing``
+    (m) as for :func:`truck`."""
     body = CarBody("car body", M_CAR, I_CAR, (0.0, 0.0, Z_CAR), free=("y", "z", "roll", "pitch", "yaw"))
     f1, w1, e1 = _truck_elements("leading", U1, body.name)
     f2, w2, e2 = _truck_elements("trailing", -U1, body.name)
-    contact = TableContact(_table(table, table_dy, nu), E=E_STEEL, nu=nu)
+    contact = TableContact(_table(table, table_dy, nu, smoothing), E=E_STEEL, nu=nu)
     return VehicleSpec("Cooperrider car", (body, f1, *w1, f2, *w2), tuple(e1 + e2), contact, _creep(law, G, nu, mu),
                        normal=normal)
 

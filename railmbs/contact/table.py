@@ -149,6 +149,32 @@ class ContactTable:
         """Boolean rows (per side, shape (n, 2)) where the second point's gap is below ``tolerance`` (m)."""
         return np.stack([np.nan_to_num(self[f"{s}_gap2"], nan=np.inf) < tolerance for s in SIDES], axis=1)
 
+    def smoothed(self, width: float) -> ContactTable:
+        """This table with every column convolved along y with a Gaussian of standard deviation
+        ``width`` (m); ``width = 0`` returns the table itself. The rows stay where they are.
+
+        The engine interpolates linearly between rows, so the wheel-rail forces are as rough as the
+        table: where the contact point jumps (:meth:`jumps`) they jump, and where the tabulated
+        values carry row-to-row noise (a file printed with 8 digits at 0.01 mm spacing: its contact
+        angle's slope changes by about 12 % from row to row) their derivatives jump at every row. A
+        fixed-step integrator's map then has no usable derivative: finite-difference monodromy
+        matrices stop satisfying M f = f, and Newton's method on periodic orbits fails. Smoothing over
+        several rows and a few integrator steps of lateral travel removes both; it changes a smooth
+        column by about width**2 / 2 times its second derivative (on the published RSGEO table at
+        0.1 mm: the rolling radius by up to 3.4e-6 m, where the contact point runs fastest)."""
+        if not (width >= 0):
+            raise ValueError(f"width must be >= 0 (m), got {width}")
+        if width > 1e-3:
+            raise ValueError(f"width = {width} m smooths the contact geometry over more than 1 mm; is it in mm?")
+        if width == 0:
+            return self
+        from scipy.ndimage import gaussian_filter1d
+
+        data = gaussian_filter1d(self.data, width / self.dy, axis=0, mode="nearest", truncate=5.0)
+        desc = dict(self.description)
+        desc["smoothing_m"] = width
+        return ContactTable(self.y, data, self.columns, self.r0, description=desc)
+
     # --- output ---------------------------------------------------------------------------------
     def to_csv(self, path: str | Path, columns: tuple[str, ...] | None = None) -> None:
         """Write the table as CSV with a header naming each column and unit (``y_m``, ``left_r_m`` ...)."""

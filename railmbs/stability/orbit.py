@@ -445,7 +445,12 @@ def _same_branch(branches: list, V: float, amp: float, T: float) -> str | None:
 
 # --- bifurcations -----------------------------------------------------------------------------------
 def _classify(mu: np.ndarray) -> str:
-    z = mu[np.argmin(np.abs(np.abs(mu) - 1.0))]  # the multiplier nearest the unit circle
+    """Kind of the crossing from the multipliers of the orbit on the more unstable side: the one outside
+    the unit circle nearest to it is the one that crossed (a pair that met on the negative real axis and
+    split, one of them through -1, is a period doubling, not a Neimark-Sacker point)."""
+    out = mu[np.abs(mu) > 1.0]
+    pool = out if out.size else mu
+    z = pool[np.argmin(np.abs(np.abs(pool) - 1.0))]
     if abs(z.imag) > 1e-3 * abs(z) and abs(np.angle(z)) < np.pi - 0.05:
         return "neimark-sacker"
     return "period-doubling" if z.real < 0 else "branch-point"
