@@ -11,7 +11,8 @@ resolution:
   hunting run sustained for 16 s (the setting that rejects motions lingering near the fold).
 
 ``orbit`` (periodic orbits by shooting and continuation) runs beside the run-based methods on each
-model: its runs are one-period shooting runs, so compare simulated seconds and wall time.
+model (on the truck with the RSGEO table smoothed over 0.1 mm, ``smoothing=1e-4``): its runs are
+one-period shooting runs, so compare simulated seconds and wall time.
 
 The baseline printed alongside is one linear-critical-speed scan of the same model, timed in the
 same run; every method's wall time is also given as a multiple of it.
@@ -51,20 +52,23 @@ def main(which: str = "truck") -> None:
         veh = cr.truck(table="rsgeo", G=cr.DYTSI_G)
         opt = CriticalSpeedOptions(resolution=0.1, speed_step=5.0, v_min=20.0, solver="implicit", step=2.5e-4)
         starts = {"continuation": 115.0, "sweep": 115.0, "ramping": 115.0, "orbit": 65.0}
-        orbit = OrbitOptions(seed_speeds=(65.0,), seed_amplitudes=(7.5e-3,), seed_time=8.0, v_min=50.0, v_max=66.0,
-                             max_points=20)
+        orbit = OrbitOptions(seed_speeds=(65.0,), seed_amplitudes=(7.5e-3,), seed_time=6.0, v_min=45.0, v_max=66.0,
+                             max_points=48)
     cases = [(m, m, v, opt) for m, v in starts.items()]
     if which == "truck":
         cases.append(("cont. 16 s", "continuation", 90.0,
                       CriticalSpeedOptions(resolution=0.1, speed_step=5.0, v_min=20.0, solver="implicit", step=2.5e-4,
                                            t_sustain=16.0)))
     model = assemble(veh, 30.0)
+    # the orbit method runs on the RSGEO table smoothed over 0.1 mm (ContactTable.smoothed)
+    orbit_model = assemble(cr.truck(table="rsgeo", G=cr.DYTSI_G, smoothing=1e-4), 30.0) if which == "truck" else model
     t0 = time.perf_counter()
     lin = linear_critical_speed(model, 20.0, 160.0, n=29)
     t_lin = time.perf_counter() - t0
     print(f"{veh.name}: {lin.message}; eigenvalue scan (baseline) {t_lin:.2f} s wall")
     for label, method, v_start, o in cases:
-        res = nonlinear_critical_speed(model, method, v_start=v_start, v_linear=lin.v_linear, options=o, orbit=orbit)
+        res = nonlinear_critical_speed(orbit_model if method == "orbit" else model, method, v_start=v_start,
+                                       v_linear=lin.v_linear, options=o, orbit=orbit)
         wall, sim = res.run["wall_s"], res.run["simulated_s"]
         runs = res.run.get("orbit_runs", len(res.speeds))
         print(f"  {label:12s}: v_n {res.v_nonlinear:7.2f} m/s ({res.status}); {runs} runs, "

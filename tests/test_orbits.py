@@ -251,19 +251,61 @@ def test_rsgeo_truck_hunting_orbit_is_the_runs_limit_cycle(rsgeo_truck):
     assert 4e-3 < p.amplitude < 7e-3
 
 
+@pytest.fixture(scope="module")
+def rsgeo_orbits(cooperrider):
+    """The truck on the published model's RSGEO table smoothed over 0.1 mm (the raw table's row noise
+    and contact jumps leave the fixed-step map without a usable derivative: monodromy error 0.5 at
+    65 m/s), its flange-contact branch followed down from a run at 65 m/s."""
+    model = assemble(cooperrider.truck(table="rsgeo", G=cooperrider.DYTSI_G, smoothing=1e-4), 65.0)
+    opt = OrbitOptions(seed_speeds=(65.0,), seed_amplitudes=(7.5e-3,), seed_time=6.0, v_min=45.0, v_max=66.0,
+                       max_points=48)
+    return model, nonlinear_critical_speed(model, "orbit", v_start=65.0, orbit=opt)
+
+
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured: from 65 m/s (7.53 mm) the flange branch is followed down to "
-                   "about 63 m/s (7.63 mm; in one run a bridging run went on to 61.0 m/s, 7.70 mm), where "
-                   "Newton's method no longer converges on the single-point RSGEO table's contact jumps "
-                   "(7.4-7.9 mm); status 'unreliable', no fold located (published v_n 53.97 m/s; continuation "
-                   "57.50 m/s)")
-def test_rsgeo_truck_v_n_by_orbits_reproduces_the_published_speed(rsgeo_truck):
-    opt = OrbitOptions(seed_speeds=(65.0,), seed_amplitudes=(7.5e-3,), seed_time=8.0, v_min=50.0, v_max=66.0,
-                       max_points=20)
-    res = nonlinear_critical_speed(rsgeo_truck, "orbit", v_start=65.0, orbit=opt)
+def test_rsgeo_truck_v_n_by_orbits_reproduces_the_published_speed(rsgeo_orbits):
+    """Measured: the symmetric flange-contact orbit (7.5-8.0 mm) loses stability by a period doubling at
+    59.3 m/s, regains it by another at 51.9 m/s and ends in a fold at 51.45 m/s (-4.7 % against the
+    published 53.97 m/s); between the period doublings the runs' motion (continuation 57.50, 56.72 m/s
+    with 16 s sustained runs) is not this orbit."""
+    _, res = rsgeo_orbits
     print(res.status, res.message)
+    for b in res.branches[0].bifurcations:
+        print(b.summary())
     assert res.status == "converged"
     assert res.v_nonlinear == pytest.approx(53.97, rel=0.10)
+    (br,) = res.branches
+    (fold,) = [b for b in br.bifurcations if b.kind == "fold" and b.speed == pytest.approx(res.v_nonlinear, abs=1e-6)]
+    assert fold.located == "newton" and fold.reliable and 7.5e-3 < fold.amplitude < 8.5e-3
+    pd = sorted(b.speed for b in br.bifurcations if b.kind == "period-doubling")
+    assert len(pd) == 2 and fold.speed < pd[0] < pd[1] < 62.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("smoothing", [1e-4, 0.0])
+def test_rsgeo_truck_fold_is_bracketed_by_48_s_holds(cooperrider, rsgeo_orbits, smoothing):
+    """48 s runs of the same integrator (RK44, 2.5e-4 s) from the branch's stable orbits: 0.2 m/s below
+    the fold the flange-contact motion dies, 0.2 m/s above it stays (measured on the smoothed table 7.98
+    mm throughout; on the raw table, which the smoothing regularises, 8.03 mm: the smoothing moves the
+    fold by less than 0.2 m/s)."""
+    from railmbs.engine.flow import flow
+
+    smoothed, res = rsgeo_orbits
+    model = smoothed if smoothing else assemble(cooperrider.truck(table="rsgeo", G=cooperrider.DYTSI_G), 65.0)
+    v_n = res.v_nonlinear
+    stable = [p for p in res.branches[0].points if p.stable and p.speed < v_n + 1.0]
+    i = model.index("truck leading wheelset.y")
+    amps = {}
+    for dv in (-0.2, 0.2):
+        p = min(stable, key=lambda q: abs(q.speed - (v_n + dv)))
+        run = flow(model, p.state, 48.0, v_n + dv, int(round(48.0 / 2.5e-4)), "rk4", record=9600)
+        assert run.status == "completed"
+        last = run.t >= 47.0
+        amps[dv] = 0.5 * float(np.ptp(run.q[last, i]))
+    print(f"smoothing {smoothing} m: amplitude after 48 s at v_n - 0.2: {amps[-0.2] * 1e3:.3f} mm, "
+          f"v_n + 0.2: {amps[0.2] * 1e3:.3f} mm")
+    assert amps[-0.2] < 0.1e-3
+    assert 7.5e-3 < amps[0.2] < 8.5e-3
 
 
 @pytest.mark.slow

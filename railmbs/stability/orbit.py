@@ -56,7 +56,9 @@ class OrbitOptions:
     seed_time: s, length of a seeding run; decay_threshold: m, a seeding run whose last period
     oscillates less gives no seed; hopf_speeds: m/s, Hopf points of the stationary solution at which
     to switch onto the periodic branch (from the critical eigenvector, see :func:`seed_from_hopf`);
-    hopf_amplitude: m, the observed coordinate's amplitude of that first orbit.
+    hopf_amplitude: m, the observed coordinate's amplitude of that first orbit; max_switches: how
+    many stability losses other than folds (branch points, period doublings, Neimark-Sacker points)
+    get a switching run (see :func:`orbit_search`).
     """
 
     shooting: ShootingOptions = field(default_factory=ShootingOptions)
@@ -75,6 +77,7 @@ class OrbitOptions:
     decay_threshold: float = 1e-4
     hopf_speeds: tuple[float, ...] = ()
     hopf_amplitude: float = 1e-4
+    max_switches: int = 4
 
     def __post_init__(self) -> None:
         if not 0 < self.ds_min <= self.ds <= self.ds_max:
@@ -87,6 +90,8 @@ class OrbitOptions:
             raise ValueError(f"seed_speeds must be positive (m/s), got {self.seed_speeds}")
         if self.min_amplitude <= 0 or self.fold_tol <= 0:
             raise ValueError("min_amplitude (m) and fold_tol (m/s) must be positive")
+        if self.max_switches < 0:
+            raise ValueError(f"max_switches must be >= 0, got {self.max_switches}")
         if any(v <= 0 for v in self.hopf_speeds) or not self.hopf_amplitude > 0:
             raise ValueError(f"hopf_speeds (m/s) and hopf_amplitude (m) must be positive, got {self.hopf_speeds}, "
                              f"{self.hopf_amplitude}")
@@ -429,7 +434,13 @@ def infer_stability(br: Branch, k_seed: int, seed_stable: bool) -> None:
         p.stability = "inferred"
 
 
-def _same_branch(branches: list, V: float, amp: float, T: float) -> str | None:
+def _same_branch(branches: list, V: float, amp: float, T: float, section: float | None = None,
+                 tol: float = 0.05) -> str | None:
+    """The branch holding an orbit of amplitude ``amp`` (m) and period ``T`` (s) at speed V (m/s): the
+    amplitude within ``tol`` (relative), the period within 0.6 ``tol`` and, when ``section`` (m, the
+    observed coordinate on the section) is given, that within ``tol`` of the amplitude, interpolated
+    between the branch's orbits. The section value tells a symmetric orbit from an asymmetric one of
+    nearly the same amplitude (RSGEO truck at 66.7 m/s: 7.56 and 7.46 mm)."""
     for br in branches:
         v, a = br.speeds, br.amplitudes
         for k in range(len(v) - 1):
@@ -438,9 +449,27 @@ def _same_branch(branches: list, V: float, amp: float, T: float) -> str | None:
                 w = 0.0 if hi == lo else (V - v[k]) / (v[k + 1] - v[k])
                 ai = a[k] + w * (a[k + 1] - a[k])
                 Ti = br.points[k].period + w * (br.points[k + 1].period - br.points[k].period)
-                if abs(ai - amp) < 0.05 * max(ai, amp) and abs(Ti - T) < 0.03 * Ti:
+                si = br.points[k].section_value + w * (br.points[k + 1].section_value - br.points[k].section_value)
+                if abs(ai - amp) < tol * max(ai, amp) and abs(Ti - T) < 0.6 * tol * Ti and \
+                        (section is None or abs(si - section) < tol * max(ai, amp)):
                     return br.name
     return None
+
+
+def stability_losses(br: Branch) -> list:
+    """Bifurcations of ``br`` other than folds where a stable orbit next to it becomes unstable:
+    (bifurcation, the unstable orbit next to it)."""
+    out = []
+    for b in br.bifurcations:
+        if b.kind not in ("branch-point", "period-doubling", "neimark-sacker") or not b.reliable:
+            continue
+        a, c = br.points[b.index], br.points[b.index + 1]
+        if a.stable != c.stable:
+            out.append((b, c if a.stable else a))
+    return out
+
+
+SWITCH_KICK = 5e-4  # m: lateral displacement of every body added to an unstable orbit's state to leave it
 
 
 # --- bifurcations -----------------------------------------------------------------------------------
@@ -628,19 +657,19 @@ def orbit_search(model: Model, v_start: float, options: OrbitOptions | None = No
         log.append(f"{label}: seeds {name} (amplitude {p0.amplitude * 1e3:.3f} mm at {p0.speed:.3f} m/s, period "
                    f"{p0.period:.4f} s)")
         branches.append(continue_branch(prob, p0, opt, name, label, progress, seed_stable=p0.stable))
-    for V, a, x0 in starts:
-        label = f"run at {V:.2f} m/s from {a * 1e3:.2f} mm" if a is not None else f"given state at {V:.2f} m/s"
+    def seed_branch(V: float, x0: np.ndarray, label: str) -> bool:
+        nonlocal prob
         if prob is None:
             prob = OrbitProblem(model, observe, opt.shooting)
         seed = seed_from_run(prob, V, x0, opt.seed_time, opt.decay_threshold)
         if isinstance(seed, str):
             log.append(f"{label}: {seed}")
-            continue
+            return False
         z, T, amp = seed
-        twin = _same_branch(branches, V, amp, T)
+        twin = _same_branch(branches, V, amp, T, z[prob.j], tol=0.01)
         if twin is not None:
             log.append(f"{label}: on {twin} (amplitude {amp * 1e3:.2f} mm, period {T:.4f} s)")
-            continue
+            return False
         if not branches:
             prob.period_scale = T
         try:
@@ -648,17 +677,39 @@ def orbit_search(model: Model, v_start: float, options: OrbitOptions | None = No
         except SolveError as exc:
             log.append(f"{label}: no periodic orbit from the run's end ({exc}); the motion may be quasi-periodic "
                        f"or chaotic, or still transient")
-            continue
-        twin = _same_branch(branches, p0.speed, p0.amplitude, p0.period)
+            return False
+        twin = _same_branch(branches, p0.speed, p0.amplitude, p0.period, p0.section_value, tol=0.005)
         if twin is not None:
             log.append(f"{label}: converged onto {twin}")
-            continue
+            return False
         if p0.amplitude < opt.min_amplitude:
             log.append(f"{label}: converged onto the stationary solution")
-            continue
+            return False
         name = f"branch {len(branches) + 1}"
         log.append(f"{label}: seeds {name} (amplitude {p0.amplitude * 1e3:.2f} mm, period {p0.period:.4f} s)")
         branches.append(continue_branch(prob, p0, opt, name, label, progress))
+        return True
+
+    for V, a, x0 in starts:
+        label = f"run at {V:.2f} m/s from {a * 1e3:.2f} mm" if a is not None else f"given state at {V:.2f} m/s"
+        seed_branch(V, x0, label)
+    # branch switching by runs: where a branch loses stability other than at a fold (branch point,
+    # period doubling, Neimark-Sacker), a run from the unstable orbit next to it, kicked sideways,
+    # settles on the attractor that took over (an asymmetric orbit at a symmetry-breaking branch point)
+    kick = disturbed_everywhere(model, SWITCH_KICK) - disturbed_everywhere(model, 0.0)
+    done, attempts = 0, 0
+    while done < len(branches) and attempts < opt.max_switches:
+        br = branches[done]
+        done += 1
+        for b, q in stability_losses(br):
+            if attempts >= opt.max_switches or not opt.v_min <= q.speed <= opt.v_max:
+                continue
+            attempts += 1
+            for sign in (1.0, -1.0):
+                label = (f"run from {br.name}'s unstable orbit at {q.speed:.2f} m/s next to its {b.kind} at "
+                         f"{b.speed:.2f} m/s, kicked {sign * SWITCH_KICK * 1e3:+.1f} mm")
+                if seed_branch(q.speed, q.state + sign * kick, label):
+                    break
     runs = prob.runs if prob else 0
     sim = prob.simulated if prob else 0.0
     if not branches:
