@@ -264,7 +264,9 @@ def rsgeo_orbits(cooperrider):
 
 @pytest.mark.slow
 def test_rsgeo_truck_v_n_by_orbits_reproduces_the_published_speed(rsgeo_orbits):
-    """Measured: the symmetric flange-contact orbit (7.5-8.0 mm) loses stability by a period doubling at
+    """Measured: the run at 65 m/s settles on an asymmetric flange-contact orbit (leading wheelset
+    +7.61 / -8.03 mm at 56.4 m/s), born where the symmetric branch from the Hopf point loses stability
+    at a branch point (71.18 m/s, multiplier through +1). It loses stability by a period doubling at
     59.3 m/s, regains it by another at 51.9 m/s and ends in a fold at 51.45 m/s (-4.7 % against the
     published 53.97 m/s); between the period doublings the runs' motion (continuation 57.50, 56.72 m/s
     with 16 s sustained runs) is not this orbit."""
