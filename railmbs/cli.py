@@ -184,6 +184,8 @@ def critical(
     from .stability.orbit import orbit_options_from
 
     route = _route(track)
+    if not 0 < v_min < v_max:
+        _fail(f"the speed range must satisfy 0 < --v-min < --v-max (m/s), got {v_min}, {v_max}")
     if method not in ("continuation", "ramping", "sweep", "orbit"):
         _fail(f"--method must be continuation, ramping, sweep or orbit, got {method!r}")
     if not neutral >= 0:
@@ -296,12 +298,17 @@ def bifurcation(
     from .stability.bifurcation import bifurcation_diagram
 
     route = _route(track)
+    if not 0 < v_min < v_max:
+        _fail(f"the speed range must satisfy 0 < --v-min < --v-max (m/s), got {v_min}, {v_max}")
     if not neutral >= 0:
         _fail(f"--neutral must be zero or positive (1/s), got {neutral}")
     if method not in ("continuation", "orbit"):
         _fail(f"--method must be continuation or orbit, got {method!r}")
     veh = _load(target, param)
-    model = assemble(veh, v_min, route=route)
+    try:
+        model = assemble(veh, v_min, route=route)
+    except RuntimeError as exc:
+        _fail(f"no stationary state on {track} at {v_min} m/s: {exc}")
     if method == "orbit":
         try:
             opt = CriticalSpeedOptions(t_run=t_run, v_min=v_min, t_sustain=t_sustain)

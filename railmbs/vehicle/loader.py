@@ -57,6 +57,17 @@ def load_vehicle(target: str, **params) -> VehicleSpec:
     bad = [k for k in params if k not in sig.parameters]
     if bad:
         raise SpecError(f"vehicle {name!r} takes no parameter(s) {bad}; it takes {list(sig.parameters)}")
+    for k, v in params.items():
+        default = sig.parameters[k].default
+        if isinstance(default, bool):
+            ok = isinstance(v, bool)
+        elif isinstance(default, (int, float)):
+            ok = isinstance(v, (int, float)) and not isinstance(v, bool)
+        else:
+            ok = True
+        if not ok:
+            raise SpecError(f"parameter {k} of vehicle {name!r} must be a {type(default).__name__} like its default "
+                            f"{default!r} (the builder's docstring gives the unit), got {v!r}")
     veh = fn(**params)
     if not isinstance(veh, VehicleSpec):
         raise SpecError(f"builder {name!r} in {path} did not return a VehicleSpec")
