@@ -370,3 +370,31 @@ def test_crossing_kind_is_read_from_the_multiplier_that_left_the_unit_circle():
     assert _classify(np.array([-1.134, *pair, -0.650])) == "period-doubling"
     assert _classify(np.array([1.05 * np.exp(0.4j), 1.05 * np.exp(-0.4j), 0.5])) == "neimark-sacker"
     assert _classify(np.array([1.2, -0.3, 0.1])) == "branch-point"
+
+
+@pytest.mark.slow
+def test_rsgeo_wheelset_fold_extrapolates_to_the_raw_table(cooperrider):
+    """The Cooperrider wheelset on the RSGEO table. Smoothing the table raises the fold quadratically in
+    its width (measured 99.097 m/s at 0.1 mm, 99.907 m/s at 0.2 mm; at 0.05 mm the branch does not reach
+    the fold in 60 orbits); extrapolated to zero width (98.827 m/s) it agrees with continuation on the
+    raw table (hunting down to 98.91 m/s, none at 98.83 m/s), on which the orbits do not converge."""
+    from railmbs.stability import linear_critical_speed
+
+    folds = {}
+    for width in (1e-4, 2e-4):
+        model = assemble(cooperrider.wheelset(table="rsgeo", smoothing=width), 30.0)
+        v_lin = linear_critical_speed(model, 20.0, 400.0, n=39).v_linear
+        opt = OrbitOptions(seed_speeds=(0.95 * v_lin, 0.8 * v_lin), seed_time=3.0, v_min=25.0, v_max=v_lin + 5.0)
+        res = nonlinear_critical_speed(model, "orbit", v_start=0.95 * v_lin, orbit=opt)
+        print(width, res.message)
+        assert res.status == "converged"
+        folds[width] = res.v_nonlinear
+    v_zero = folds[1e-4] - (folds[2e-4] - folds[1e-4]) / 3.0
+    raw = assemble(cooperrider.wheelset(table="rsgeo"), 30.0)
+    v_lin = linear_critical_speed(raw, 20.0, 400.0, n=39).v_linear
+    cont = nonlinear_critical_speed(raw, "continuation", v_linear=v_lin,
+                                    options=CriticalSpeedOptions(resolution=0.1, speed_step=10.0, t_run=3.0,
+                                                                 max_extensions=3, v_min=20.0))
+    print(f"folds {folds}, extrapolated {v_zero:.3f} m/s; raw table: {cont.message}")
+    assert folds[2e-4] - folds[1e-4] > 0.3
+    assert v_zero == pytest.approx(cont.v_nonlinear, abs=0.15)

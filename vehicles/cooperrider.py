@@ -186,12 +186,12 @@ def car(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU,
 
 
 def wheelset(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU, table_dy: float = 2e-5,
-             normal: str = "kinematic") -> VehicleSpec:
+             normal: str = "kinematic", table: str = "railmbs", smoothing: float = 0.0) -> VehicleSpec:
     """One Cooperrider wheelset (y, yaw, spin) on a frame moving with the vehicle, held by the primary
     lateral (2 k1) and yaw (2 k2 s1^2) stiffnesses of §2.4; static wheel load of §2.3. A fast model
-    for trying the critical-speed tools."""
+    for trying the critical-speed tools. ``table``, ``smoothing`` (m) as for :func:`truck`."""
     ws = Wheelset("wheelset", M_WS, I_WS, (0.0, 0.0, R0), free=("y", "yaw", "pitch"), r0=R0)
-    contact = TableContact(contact_table(table_dy), E=E_STEEL, nu=nu)
+    contact = TableContact(_table(table, table_dy, nu, smoothing), E=E_STEEL, nu=nu)
     return restrained_wheelset(ws, contact, _creep(law, G, nu, mu), ky=2 * K1, kpsi=2 * K2 * S1**2, normal=normal,
                                wheel_load=(2 * F_PRIM + M_WS * G_ACC) / 2, name="Cooperrider wheelset")
 
