@@ -155,6 +155,8 @@ def critical(
     solver: str = typer.Option("dopri5", help="dopri5 (adaptive explicit) or implicit (generalized-alpha, "
                                "fixed step; 3-6x faster with elastic contact)"),
     step: float | None = typer.Option(None, help="step (s): DOPRI5's cap (0.01) or the implicit step (2.5e-4)"),
+    workers: int = typer.Option(1, "--workers", help="orbit: processes for the monodromy matrix's runs (each "
+                                "assembles its own copy of the model; 2 on a 2-core machine)"),
     orbit_step: float = typer.Option(2.5e-4, "--orbit-step", help="orbit: integration step of the shooting "
                                      "runs (s; fixed-step RK44)"),
     seed_speeds: str | None = typer.Option(None, "--seed-speeds", help="orbit: comma-separated speeds (m/s) of "
@@ -195,7 +197,7 @@ def critical(
                                    solver=solver, step=step, t_sustain=t_sustain, ramp_refine=ramp_refine,
                                    decay_threshold=decay_threshold, confirm_runs=confirm_runs, extended=extended,
                                    disturbance=disturbance)
-        shooting = ShootingOptions(step=orbit_step)
+        shooting = ShootingOptions(step=orbit_step, workers=workers)
     except ValueError as exc:
         _fail(str(exc))
     try:

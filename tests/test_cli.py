@@ -144,6 +144,7 @@ BAD_INPUT = [
     (["critical", WS, "--method", "orbit", "--orbit-step", "-1"], "step must be positive (s)"),
     (["critical", WS, "--method", "orbit", "--seed-speeds", "80,fast"], "--seed-speeds takes speeds in m/s"),
     (["critical", WS, "--method", "orbit", "--seed-speeds", "-80"], "--seed-speeds must be positive (m/s)"),
+    (["critical", WS, "--method", "orbit", "--workers", "0"], "workers must be a whole number >= 1"),
     (["critical", WS, "--v-min", "-3"], "0 < --v-min < --v-max (m/s), got -3.0"),
     (["bifurcation", WS, "--v-min", "50", "--v-max", "40"], "0 < --v-min < --v-max (m/s), got 50.0, 40.0"),
     (["critical", WS, "--param", "mu=abc"], "parameter mu of vehicle 'wheelset' must be a float"),

@@ -398,3 +398,28 @@ def test_rsgeo_wheelset_fold_extrapolates_to_the_raw_table(cooperrider):
     print(f"folds {folds}, extrapolated {v_zero:.3f} m/s; raw table: {cont.message}")
     assert folds[2e-4] - folds[1e-4] > 0.3
     assert v_zero == pytest.approx(cont.v_nonlinear, abs=0.15)
+
+
+def test_worker_processes_give_the_serial_monodromy_matrix(cooperrider):
+    """The monodromy runs on two worker processes (each assembles its own copy of the model) give the
+    serial result bit for bit: the runs depend only on the model, the start state, T, V and the steps."""
+    from railmbs.engine.pool import FlowPool
+
+    model = assemble(cooperrider.wheelset(), 60.0)
+    serial = OrbitProblem(model, options=ShootingOptions())
+    z, T, _ = seed_from_run(serial, 60.0, disturbed_everywhere(model, 4.5e-3), 2.0, 1e-4)
+    u = serial.pack(z, T, 60.0)
+    N = serial.steps(T)
+    before = serial.runs
+    J1, M1, *_ = serial.jacobian(u, N)
+    parallel = OrbitProblem(model, options=ShootingOptions(workers=2))
+    try:
+        J2, M2, *_ = parallel.jacobian(u, N)
+        assert parallel.runs == serial.runs - before + 1  # the base run once more, on the workers
+    finally:
+        parallel.close()
+    assert np.array_equal(M1, M2) and np.array_equal(J1, J2)
+    with pytest.raises(ValueError, match="workers >= 2"):
+        FlowPool(model, 1)
+    with pytest.raises(ValueError, match="workers must be a whole number"):
+        ShootingOptions(workers=0)

@@ -631,7 +631,21 @@ def orbit_search(model: Model, v_start: float, options: OrbitOptions | None = No
     Seeding runs start at ``options.seed_speeds`` (default: ``v_start`` and 0.85, 0.7, 0.55 of it,
     within the speed range) from every body displaced by each of ``options.seed_amplitudes`` (m).
     ``seeds``: further seeds as (speed m/s, full state) pairs, e.g. states of earlier runs.
-    ``progress(orbit)`` is called after every orbit."""
+    Where a branch loses stability other than at a fold, a run from the unstable orbit next to it,
+    kicked sideways by SWITCH_KICK, may seed a further branch (up to ``options.max_switches``).
+    ``progress(orbit)`` is called after every orbit. With ``options.shooting.workers`` > 1 the
+    monodromy runs go to worker processes, stopped when the search ends."""
+    holder: list = []
+    try:
+        return _orbit_search(model, v_start, options, observe, progress, seeds, holder)
+    finally:
+        for prob in holder:
+            prob.close()
+
+
+def _orbit_search(model: Model, v_start: float, options: OrbitOptions | None, observe: str | None,
+                  progress, seeds: list | None, holder: list) -> OrbitSearch:
+    """:func:`orbit_search`; the shooting problem it creates is put in ``holder``."""
     opt = options or OrbitOptions()
     v_lo = opt.v_min if opt.v_min is not None else 0.3 * v_start
     v_hi = opt.v_max if opt.v_max is not None else 1.3 * v_start
@@ -648,6 +662,7 @@ def orbit_search(model: Model, v_start: float, options: OrbitOptions | None = No
         label = f"Hopf point at {V_H:.2f} m/s"
         if prob is None:
             prob = OrbitProblem(model, observe, opt.shooting)
+            holder.append(prob)
         try:
             p0 = seed_from_hopf(prob, V_H, opt.hopf_amplitude)
         except SolveError as exc:
@@ -657,10 +672,12 @@ def orbit_search(model: Model, v_start: float, options: OrbitOptions | None = No
         log.append(f"{label}: seeds {name} (amplitude {p0.amplitude * 1e3:.3f} mm at {p0.speed:.3f} m/s, period "
                    f"{p0.period:.4f} s)")
         branches.append(continue_branch(prob, p0, opt, name, label, progress, seed_stable=p0.stable))
+
     def seed_branch(V: float, x0: np.ndarray, label: str) -> bool:
         nonlocal prob
         if prob is None:
             prob = OrbitProblem(model, observe, opt.shooting)
+            holder.append(prob)
         seed = seed_from_run(prob, V, x0, opt.seed_time, opt.decay_threshold)
         if isinstance(seed, str):
             log.append(f"{label}: {seed}")

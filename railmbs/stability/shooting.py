@@ -64,7 +64,8 @@ class ShootingOptions:
     converges more slowly in the step than the orbits (the steps must be short against the table
     spacing travelled, see docs/ARCHITECTURE.md); neutral: 1/s, Floquet exponents ln|mu| / T with
     absolute value below this count as neutral, neither stable nor unstable; record: output
-    intervals per period for the amplitude of an orbit.
+    intervals per period for the amplitude of an orbit; workers: processes for the monodromy
+    matrix's runs (1: in this process; more: a :class:`~railmbs.engine.pool.FlowPool`).
     """
 
     solver: str = "rk4"
@@ -79,12 +80,15 @@ class ShootingOptions:
     fold_step: float | None = None
     neutral: float = 1e-4
     record: int = 200
+    workers: int = 1
 
     def __post_init__(self) -> None:
         if self.solver not in FLOW_SOLVERS:
             raise ValueError(f"solver must be one of {FLOW_SOLVERS}, got {self.solver!r}")
         units = {"step": "s", "length_scale": "m", "speed_scale": "m/s", "fd_step": "scaled", "tol": "scaled",
                  "kink_tol": "relative", "monodromy_tol": "relative"}
+        if not (isinstance(self.workers, int) and self.workers >= 1):
+            raise ValueError(f"workers must be a whole number >= 1 (processes), got {self.workers!r}")
         for name, unit in units.items():
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be positive ({unit}), got {getattr(self, name)}")
@@ -190,6 +194,17 @@ class OrbitProblem:
         self.section_unknown = int(np.flatnonzero(self.keep == self.j)[0])  # the observed coordinate in u
         self.runs = 0
         self.simulated = 0.0
+        self.pool = None
+        if self.opt.workers > 1:
+            from ..engine.pool import FlowPool
+
+            self.pool = FlowPool(model, self.opt.workers)
+
+    def close(self) -> None:
+        """Stop the worker processes, if any."""
+        if self.pool is not None:
+            self.pool.close()
+            self.pool = None
 
     # --- conversions -------------------------------------------------------------------------
     def state(self, z: np.ndarray) -> np.ndarray:
@@ -235,6 +250,24 @@ class OrbitProblem:
             raise SolveError(f"run over one period at {V:.3f} m/s: {res.message}", res.status)
         return self.reduce(res.state), res
 
+    def propagate_many(self, tasks: list[tuple], steps: int) -> list[np.ndarray]:
+        """End states of the runs (z, T s, V m/s), each in ``steps`` steps: on the worker processes when
+        there are any, else one after the other here. Raises :class:`SolveError` as :meth:`propagate`."""
+        if self.pool is None:
+            return [self.propagate(z, T, V, steps)[0] for z, T, V in tasks]
+        for _z, T, V in tasks:
+            if not (T > 0 and V > 0):
+                raise SolveError(f"a Newton iterate left the physical range (period {T:.4g} s, speed {V:.4g} m/s)")
+        out = self.pool.run_many([(self.state(z), T, V, steps, self.opt.solver) for z, T, V in tasks])
+        self.runs += len(tasks)
+        self.simulated += sum(T for _, T, _ in tasks)
+        ends = []
+        for (_, _, V), (state, status, message) in zip(tasks, out, strict=True):
+            if status != "completed":
+                raise SolveError(f"run over one period at {V:.3f} m/s: {message}", status)
+            ends.append(self.reduce(state))
+        return ends
+
     def vector_field(self, z: np.ndarray, V: float) -> np.ndarray:
         """dz/dt at z (SI), second-order one-sided difference of two short runs of the same integrator."""
         h = 1e-6
@@ -255,28 +288,33 @@ class OrbitProblem:
         z, T, V = self.unpack(u)
         zT, rec = self.propagate(z, T, V, steps, record=self.opt.record)
         h = self.opt.fd_step
-        Mf = np.empty((self.n, self.n))
-        Mb = np.empty((self.n, self.n))
+        dT = h * self.period_scale
+        dV = h * self.opt.speed_scale
+        tasks = []
         for i in range(self.n):
             d = np.zeros(self.n)
             d[i] = h * self.scale[i]
-            zp, _ = self.propagate(z + d, T, V, steps)
-            zm, _ = self.propagate(z - d, T, V, steps)
-            Mf[:, i] = (zp - zT) / d[i]
-            Mb[:, i] = (zT - zm) / d[i]
+            tasks += [(z + d, T, V), (z - d, T, V)]
+        # the period and speed columns by differences of the same discrete map (same number of steps:
+        # the step changes with T, and the discretisation error with it, so dP/dT is not exactly f)
+        tasks += [(z, T + dT, V), (z, T - dT, V), (z, T, V + dV), (z, T, V - dV)]
+        if self.pool is not None:
+            tasks.append((z, T, V))  # the base run on the workers too: every difference from one source
+        ends = self.propagate_many(tasks, steps)
+        if self.pool is not None:
+            zT = ends.pop()
+        Mf = np.empty((self.n, self.n))
+        Mb = np.empty((self.n, self.n))
+        for i in range(self.n):
+            step_i = h * self.scale[i]
+            Mf[:, i] = (ends[2 * i] - zT) / step_i
+            Mb[:, i] = (zT - ends[2 * i + 1]) / step_i
         M = 0.5 * (Mf + Mb)
         # the largest column difference, relative to the matrix: a kink in one direction is not diluted
         kink = float(np.linalg.norm(Mf - Mb, axis=0).max() / max(np.linalg.norm(M, 2), 1e-300))
         f_end = self.vector_field(zT, V)
-        # the period and speed columns by differences of the same discrete map (same number of steps:
-        # the step changes with T, and the discretisation error with it, so dP/dT is not exactly f)
-        dT = h * self.period_scale
-        zTp, _ = self.propagate(z, T + dT, V, steps)
-        zTm, _ = self.propagate(z, T - dT, V, steps)
+        zTp, zTm, zVp, zVm = ends[2 * self.n:2 * self.n + 4]
         PT = (zTp - zTm) / (2 * dT)
-        dV = h * self.opt.speed_scale
-        zVp, _ = self.propagate(z, T, V + dV, steps)
-        zVm, _ = self.propagate(z, T, V - dV, steps)
         PV = (zVp - zVm) / (2 * dV)
         J = np.empty((self.n, self.n + 1))
         Ms = (M - np.eye(self.n)) * self.scale[None, :] / self.scale[:, None]  # d(scaled residual)/d(z/scale)
