@@ -258,7 +258,7 @@ def rsgeo_orbits(cooperrider):
     65 m/s), its flange-contact branch followed down from a run at 65 m/s."""
     model = assemble(cooperrider.truck(table="rsgeo", G=cooperrider.DYTSI_G, smoothing=1e-4), 65.0)
     opt = OrbitOptions(seed_speeds=(65.0,), seed_amplitudes=(7.5e-3,), seed_time=6.0, v_min=45.0, v_max=66.0,
-                       max_points=48)
+                       max_points=48, shooting=ShootingOptions(workers=2))  # workers: bit for bit the serial result
     return model, nonlinear_critical_speed(model, "orbit", v_start=65.0, orbit=opt)
 
 
@@ -286,10 +286,10 @@ def test_rsgeo_truck_v_n_by_orbits_reproduces_the_published_speed(rsgeo_orbits):
 @pytest.mark.slow
 @pytest.mark.parametrize("smoothing", [1e-4, 0.0])
 def test_rsgeo_truck_fold_is_bracketed_by_48_s_holds(cooperrider, rsgeo_orbits, smoothing):
-    """48 s runs of the same integrator (RK44, 2.5e-4 s) from the branch's stable orbits: 0.2 m/s below
-    the fold the flange-contact motion dies, 0.2 m/s above it stays (measured on the smoothed table 7.98
-    mm throughout; on the raw table, which the smoothing regularises, 8.03 mm: the smoothing moves the
-    fold by less than 0.2 m/s)."""
+    """48 s runs of the same integrator (RK44, 2.5e-4 s) from the branch's stable orbits: 0.1 m/s below
+    the fold the flange-contact motion dies, 0.1 m/s above it stays (measured at +0.2 m/s: 7.98 mm on
+    the smoothed table, 8.04 mm on the raw one, on which the orbits themselves do not converge; at
+    +-0.1 m/s the same on both: the smoothing moves the fold by less than 0.1 m/s)."""
     from railmbs.engine.flow import flow
 
     smoothed, res = rsgeo_orbits
@@ -298,16 +298,16 @@ def test_rsgeo_truck_fold_is_bracketed_by_48_s_holds(cooperrider, rsgeo_orbits, 
     stable = [p for p in res.branches[0].points if p.stable and p.speed < v_n + 1.0]
     i = model.index("truck leading wheelset.y")
     amps = {}
-    for dv in (-0.2, 0.2):
+    for dv in (-0.1, 0.1):
         p = min(stable, key=lambda q: abs(q.speed - (v_n + dv)))
         run = flow(model, p.state, 48.0, v_n + dv, int(round(48.0 / 2.5e-4)), "rk4", record=9600)
         assert run.status == "completed"
         last = run.t >= 47.0
         amps[dv] = 0.5 * float(np.ptp(run.q[last, i]))
-    print(f"smoothing {smoothing} m: amplitude after 48 s at v_n - 0.2: {amps[-0.2] * 1e3:.3f} mm, "
-          f"v_n + 0.2: {amps[0.2] * 1e3:.3f} mm")
-    assert amps[-0.2] < 0.1e-3
-    assert 7.5e-3 < amps[0.2] < 8.5e-3
+    print(f"smoothing {smoothing} m: amplitude after 48 s at v_n - 0.1: {amps[-0.1] * 1e3:.3f} mm, "
+          f"v_n + 0.1: {amps[0.1] * 1e3:.3f} mm")
+    assert amps[-0.1] < 0.1e-3
+    assert 7.5e-3 < amps[0.1] < 8.5e-3
 
 
 @pytest.mark.slow

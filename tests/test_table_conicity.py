@@ -186,6 +186,7 @@ def test_smoothing_removes_the_rsgeo_jumps_and_row_noise():
     rough = [np.median(np.abs(np.diff(t["left_delta"], 2))[tread[1:-1]]) for t in (ct, sm)]
     assert rough[1] < 0.1 * rough[0]
     assert np.abs(sm["left_r"] - ct["left_r"])[np.abs(ct.y) < 6e-3].max() < 5e-6
+    assert ct.roughness() > 0.05 and sm.roughness() < 0.02  # measured 0.076, 0.012 (ours: 0.0027)
     with pytest.raises(ValueError, match="width"):
         ct.smoothed(-1e-4)
     with pytest.raises(ValueError, match="in mm"):

@@ -34,6 +34,7 @@ from .runs import (
 from .sweep import _sweep
 
 METHODS = ("continuation", "ramping", "sweep", "orbit")
+ROUGH_TABLE = 0.02  # relative slope change per table row above which the orbit method's result says so
 
 __all__ = ["METHODS", "CriticalSpeedOptions", "CriticalSpeedResult", "RampRun", "classify", "disturbed_everywhere",
            "extrapolate_ramp", "nonlinear_critical_speed"]
@@ -126,6 +127,11 @@ def _orbit(r: _Runner, v_start: float, orbit: OrbitOptions | None) -> None:
                     for p in b.points]
     r.res.v_nonlinear = found.v_nonlinear
     r.res.status, r.res.message = found.status, found.message
+    table = getattr(getattr(r.model.vehicle, "contact", None), "table", None)
+    if found.status != "converged" and hasattr(table, "roughness") and table.roughness() > ROUGH_TABLE:
+        r.res.message += (f". The contact table is rough from row to row (slope changes by {table.roughness():.0%}"
+                          f" per row), which leaves the shooting without a usable derivative: smooth it "
+                          f"(ContactTable.smoothed, e.g. --param smoothing=1e-4 for the Cooperrider vehicles)")
     r.res.run["seeds"] = found.seeds
     r.res.run["orbit_runs"] = found.runs
     r.res.run["simulated_s"] += found.simulated_s
