@@ -423,3 +423,27 @@ def test_worker_processes_give_the_serial_monodromy_matrix(cooperrider):
         FlowPool(model, 1)
     with pytest.raises(ValueError, match="workers must be a whole number"):
         ShootingOptions(workers=0)
+
+
+def test_a_branch_that_turns_back_onto_its_own_orbits_is_told_from_a_fold():
+    """Measured on the RSGEO truck (speed m/s, period s, amplitude mm, largest |multiplier|): going up
+    towards the branch point at 71.18 m/s the corrector turned back along the same orbits; at the fold
+    at 51.45 m/s the two sides are as close in speed and amplitude but a multiplier lies on either
+    side of 1."""
+    from types import SimpleNamespace
+
+    from railmbs.stability.orbit import _retraced
+
+    def orbit(v, T, a, mu):
+        return SimpleNamespace(speed=v, period=T, amplitude=a * 1e-3, section_value=a * 1e-3, stable=mu < 1,
+                               multipliers=np.array([mu]))
+
+    up = [orbit(70.7842, 0.20434, 7.3603, 0.994798), orbit(70.9447, 0.20429, 7.3583, 0.994703),
+          orbit(71.0550, 0.20425, 7.3570, 0.994629), orbit(71.1535, 0.20422, 7.3560, 0.999000),
+          orbit(71.1072, 0.20424, 7.3564, 0.994593), orbit(71.0680, 0.20425, 7.3569, 0.994621)]
+    assert _retraced(up[:5]) is None
+    assert _retraced(up) is up[2]
+    fold = [orbit(51.4875, 0.21374, 7.9747, 0.989264), orbit(51.4621, 0.21391, 7.9705, 0.994155),
+            orbit(51.4498, 0.21406, 7.9660, 0.996852), orbit(51.4518, 0.21420, 7.9615, 1.176655),
+            orbit(51.4663, 0.21432, 7.9567, 1.354128), orbit(51.4807, 0.21440, 7.9531, 1.446976)]
+    assert all(_retraced(fold[:k]) is None for k in range(4, 7))

@@ -263,6 +263,23 @@ def _step(prob: OrbitProblem, p: OrbitPoint, tau: np.ndarray, step: float):
     return prob.evaluate(u, N, it, tangent_hint=tau), secant, it
 
 
+def _retraced(pts: list) -> OrbitPoint | None:
+    """An orbit followed earlier in this direction that the last one repeats, not one of its two
+    predecessors: speed within 0.02 m/s, amplitude and section value within 0.2 % of the amplitude,
+    period within 1e-4, the same stability and largest multiplier within 2e-3 (the two sides of a
+    fold are as close in speed and amplitude, but a multiplier lies on either side of 1 there).
+    None when the last orbit is new."""
+    q = pts[-1]
+    for p in pts[:-3]:
+        close = (abs(p.speed - q.speed) < 0.02 and abs(p.amplitude - q.amplitude) < 2e-3 * q.amplitude
+                 and abs(p.section_value - q.section_value) < 2e-3 * q.amplitude
+                 and abs(p.period - q.period) < 1e-4 * q.period)
+        if close and p.stable == q.stable and p.multipliers.size and q.multipliers.size and \
+                abs(abs(p.multipliers[0]) - abs(q.multipliers[0])) < 2e-3:
+            return p
+    return None
+
+
 STALL, STALL_STEPS = 4.0, 8  # a branch direction stops after 8 steps shorter than 4 ds_min
 STEP_OVER = (2.0, 4.0, 8.0)  # multiples of the last good step tried across a non-smooth point
 BRIDGE_DV = (0.5, 1.0, 2.0)  # m/s: speed changes tried by a run from the last orbit across a non-smooth point
@@ -345,6 +362,11 @@ def _follow(prob: OrbitProblem, p0: OrbitPoint, direction: float, opt: OrbitOpti
             return pts, (f"stalled near {q.speed:.2f} m/s ({q.amplitude * 1e3:.2f} mm): {STALL_STEPS} steps below "
                          f"{STALL} x ds_min, a non-smooth point the corrector cannot pass"), "failed"
         ds = min(ds * 1.5, opt.ds_max) if it <= 5 else ds * 0.7 if it >= 8 else ds
+        back = _retraced(pts)
+        if back is not None:
+            return pts, (f"turned back onto its own orbits near {q.speed:.2f} m/s (at {back.speed:.2f} m/s, "
+                         f"{back.amplitude * 1e3:.2f} mm; a branch point, where the corrector went back along "
+                         f"the same orbits)"), "converged"
         if q.amplitude < opt.min_amplitude or (q.section_value - eq) * (pts[-2].section_value - eq if len(pts) > 1
                                                                        else p0.section_value - eq) < 0:
             # shrunk to, or passed through, the stationary solution (the section value changed sign)
