@@ -276,7 +276,8 @@ def test_rsgeo_truck_v_n_by_orbits_reproduces_the_published_speed(rsgeo_orbits):
         print(b.summary())
     assert res.status == "converged"
     assert res.v_nonlinear == pytest.approx(53.97, rel=0.10)
-    (br,) = res.branches
+    (br,) = [b for b in res.branches if any(f.kind == "fold" and abs(f.speed - res.v_nonlinear) < 1e-6
+                                            for f in b.bifurcations)]
     (fold,) = [b for b in br.bifurcations if b.kind == "fold" and b.speed == pytest.approx(res.v_nonlinear, abs=1e-6)]
     assert fold.located == "newton" and fold.reliable and 7.5e-3 < fold.amplitude < 8.5e-3
     pd = sorted(b.speed for b in br.bifurcations if b.kind == "period-doubling")
@@ -447,3 +448,26 @@ def test_a_branch_that_turns_back_onto_its_own_orbits_is_told_from_a_fold():
             orbit(51.4498, 0.21406, 7.9660, 0.996852), orbit(51.4518, 0.21420, 7.9615, 1.176655),
             orbit(51.4663, 0.21432, 7.9567, 1.354128), orbit(51.4807, 0.21440, 7.9531, 1.446976)]
     assert all(_retraced(fold[:k]) is None for k in range(4, 7))
+
+
+def test_branches_are_told_apart_by_section_value_and_mirror_images_merged():
+    """Measured on the RSGEO truck at 66.7 m/s: the symmetric orbit (7.56 mm, maximum 7.56 mm) and the
+    asymmetric one (7.46 mm, maximum 7.42 mm) differ by 1.3 % in amplitude; the asymmetric orbit's
+    mirror image (maximum 7.50 mm) is the same branch."""
+    from types import SimpleNamespace
+
+    from railmbs.stability.orbit import _same_branch
+
+    def branch(name, rows):
+        pts = [SimpleNamespace(speed=v, period=T, amplitude=a, section_value=s) for v, T, a, s in rows]
+        return SimpleNamespace(name=name, points=pts, speeds=np.array([p.speed for p in pts]),
+                               amplitudes=np.array([p.amplitude for p in pts]))
+
+    asym = branch("asymmetric", [(66.0, 0.2060, 7.49e-3, 7.45e-3), (67.4, 0.2057, 7.44e-3, 7.40e-3)])
+    assert _same_branch([asym], 66.7, 7.56e-3, 0.2059, 7.56e-3, tol=0.05) == "asymmetric"  # the old test
+    assert _same_branch([asym], 66.7, 7.56e-3, 0.2059, 7.56e-3, tol=0.005, mirror=0.0) is None
+    assert _same_branch([asym], 66.7, 7.465e-3, 0.20585, 7.425e-3, tol=0.005, mirror=0.0) == "asymmetric"
+    mirrored = 2 * 7.465e-3 - 7.425e-3
+    assert _same_branch([asym], 66.7, 7.465e-3, 0.20585, mirrored, tol=0.005, mirror=0.0) == \
+        "asymmetric (mirror image)"
+    assert _same_branch([asym], 66.7, 7.465e-3, 0.20585, mirrored, tol=0.005) is None

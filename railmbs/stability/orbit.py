@@ -457,12 +457,15 @@ def infer_stability(br: Branch, k_seed: int, seed_stable: bool) -> None:
 
 
 def _same_branch(branches: list, V: float, amp: float, T: float, section: float | None = None,
-                 tol: float = 0.05) -> str | None:
+                 tol: float = 0.05, mirror: float | None = None) -> str | None:
     """The branch holding an orbit of amplitude ``amp`` (m) and period ``T`` (s) at speed V (m/s): the
     amplitude within ``tol`` (relative), the period within 0.6 ``tol`` and, when ``section`` (m, the
-    observed coordinate on the section) is given, that within ``tol`` of the amplitude, interpolated
-    between the branch's orbits. The section value tells a symmetric orbit from an asymmetric one of
-    nearly the same amplitude (RSGEO truck at 66.7 m/s: 7.56 and 7.46 mm)."""
+    observed coordinate on the section, its maximum) is given, that within ``tol`` of the amplitude,
+    interpolated between the branch's orbits. The section value tells a symmetric orbit from an
+    asymmetric one of nearly the same amplitude (RSGEO truck at 66.7 m/s: 7.56 and 7.46 mm).
+    ``mirror`` (m): on a vehicle symmetric about the track centre line, the observed coordinate's
+    stationary value; an orbit whose mirror image lies on a branch (maximum 2 mirror - (s - 2 amp))
+    belongs to it too (name suffixed " (mirror image)")."""
     for br in branches:
         v, a = br.speeds, br.amplitudes
         for k in range(len(v) - 1):
@@ -472,9 +475,12 @@ def _same_branch(branches: list, V: float, amp: float, T: float, section: float 
                 ai = a[k] + w * (a[k + 1] - a[k])
                 Ti = br.points[k].period + w * (br.points[k + 1].period - br.points[k].period)
                 si = br.points[k].section_value + w * (br.points[k + 1].section_value - br.points[k].section_value)
-                if abs(ai - amp) < tol * max(ai, amp) and abs(Ti - T) < 0.6 * tol * Ti and \
-                        (section is None or abs(si - section) < tol * max(ai, amp)):
+                if not (abs(ai - amp) < tol * max(ai, amp) and abs(Ti - T) < 0.6 * tol * Ti):
+                    continue
+                if section is None or abs(si - section) < tol * max(ai, amp):
                     return br.name
+                if mirror is not None and abs(2 * mirror - (si - 2 * ai) - section) < tol * max(ai, amp):
+                    return f"{br.name} (mirror image)"
     return None
 
 
@@ -700,12 +706,15 @@ def _orbit_search(model: Model, v_start: float, options: OrbitOptions | None, ob
         if prob is None:
             prob = OrbitProblem(model, observe, opt.shooting)
             holder.append(prob)
+        # straight track: the vehicle is symmetric about the centre line, so asymmetric orbits come in
+        # mirror pairs (one branch each, the same stability and folds)
+        mirror = None if model.track_is_curved() else float(prob.reduce(prob.template)[prob.j])
         seed = seed_from_run(prob, V, x0, opt.seed_time, opt.decay_threshold)
         if isinstance(seed, str):
             log.append(f"{label}: {seed}")
             return False
         z, T, amp = seed
-        twin = _same_branch(branches, V, amp, T, z[prob.j], tol=0.01)
+        twin = _same_branch(branches, V, amp, T, z[prob.j], tol=0.01, mirror=mirror)
         if twin is not None:
             log.append(f"{label}: on {twin} (amplitude {amp * 1e3:.2f} mm, period {T:.4f} s)")
             return False
@@ -717,7 +726,8 @@ def _orbit_search(model: Model, v_start: float, options: OrbitOptions | None, ob
             log.append(f"{label}: no periodic orbit from the run's end ({exc}); the motion may be quasi-periodic "
                        f"or chaotic, or still transient")
             return False
-        twin = _same_branch(branches, p0.speed, p0.amplitude, p0.period, p0.section_value, tol=0.005)
+        twin = _same_branch(branches, p0.speed, p0.amplitude, p0.period, p0.section_value, tol=0.005,
+                            mirror=mirror)
         if twin is not None:
             log.append(f"{label}: converged onto {twin}")
             return False
