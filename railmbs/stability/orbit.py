@@ -264,19 +264,29 @@ def _step(prob: OrbitProblem, p: OrbitPoint, tau: np.ndarray, step: float):
 
 
 def _retraced(pts: list) -> OrbitPoint | None:
-    """An orbit followed earlier in this direction that the last one repeats, not one of its two
-    predecessors: speed within 0.02 m/s, amplitude and section value within 0.2 % of the amplitude,
-    period within 1e-4, the same stability and largest multiplier within 2e-3 (the two sides of a
-    fold are as close in speed and amplitude, but a multiplier lies on either side of 1 there).
+    """The earlier orbit of this direction next to which the last one repeats the path followed
+    before (not counting its two predecessors): at its speed, the amplitude and section value
+    interpolated between two earlier orbits agree within 0.1 % of the amplitude, the period within
+    5e-4, the stability is the same and the largest multiplier's modulus within 5e-3 (the two sides of
+    a fold are as close in speed and amplitude, but a multiplier lies on either side of 1 there).
     None when the last orbit is new."""
     q = pts[-1]
-    for p in pts[:-3]:
-        close = (abs(p.speed - q.speed) < 0.02 and abs(p.amplitude - q.amplitude) < 2e-3 * q.amplitude
-                 and abs(p.section_value - q.section_value) < 2e-3 * q.amplitude
-                 and abs(p.period - q.period) < 1e-4 * q.period)
-        if close and p.stable == q.stable and p.multipliers.size and q.multipliers.size and \
-                abs(abs(p.multipliers[0]) - abs(q.multipliers[0])) < 2e-3:
-            return p
+    if not q.multipliers.size:
+        return None
+    for a, b in zip(pts[:-4], pts[1:-3], strict=True):
+        lo, hi = sorted((a.speed, b.speed))
+        if not (lo - 1e-9 <= q.speed <= hi + 1e-9) or a.stable != q.stable or b.stable != q.stable:
+            continue
+        if not (a.multipliers.size and b.multipliers.size):
+            continue
+        w = 0.0 if hi == lo else (q.speed - a.speed) / (b.speed - a.speed)
+        amp, sec, per, mu = (x + w * (y - x) for x, y in ((a.amplitude, b.amplitude),
+                                                           (a.section_value, b.section_value),
+                                                           (a.period, b.period),
+                                                           (abs(a.multipliers[0]), abs(b.multipliers[0]))))
+        if abs(amp - q.amplitude) < 1e-3 * q.amplitude and abs(sec - q.section_value) < 1e-3 * q.amplitude and \
+                abs(per - q.period) < 5e-4 * q.period and abs(mu - abs(q.multipliers[0])) < 5e-3:
+            return a if w < 0.5 else b
     return None
 
 
