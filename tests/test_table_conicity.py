@@ -163,7 +163,7 @@ def test_unknown_cooperrider_table_is_refused(cooperrider):
 
 def test_smoothing_removes_the_rsgeo_jumps_and_row_noise():
     """The published table's contact point jumps at 7.365 and 7.805 mm (contact angle +0.025 rad in one
-    0.01 mm row), and its 8-digit rows make the contact angle's slope change by about 12 % from row to
+    0.01 mm row), and its 8-digit rows make the contact angle's slope change by a median 8 % from row to
     row. Smoothed with a 0.1 mm Gaussian: no row-to-row step within 0.3 mm of a jump exceeds a fifth of
     the jump, the median row-to-row change of the slope on the tread falls more than tenfold, and the
     rolling radius on the tread moves by less than 5e-6 m (measured 3.4e-6 m at 3.9 mm)."""

@@ -167,7 +167,7 @@ class ContactTable:
         The engine interpolates linearly between rows, so the wheel-rail forces are as rough as the
         table: where the contact point jumps (:meth:`jumps`) they jump, and where the tabulated
         values carry row-to-row noise (a file printed with 8 digits at 0.01 mm spacing: its contact
-        angle's slope changes by about 12 % from row to row) their derivatives jump at every row. A
+        angle's slope changes by a median 8 % from row to row, :meth:`roughness`) their derivatives jump at every row. A
         fixed-step integrator's map then has no usable derivative: finite-difference monodromy
         matrices stop satisfying M f = f, and Newton's method on periodic orbits fails. Smoothing over
         several rows and a few integrator steps of lateral travel removes both; it changes a smooth
