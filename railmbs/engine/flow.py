@@ -59,7 +59,6 @@ def flow(model: Model, state: np.ndarray, t_end: float, speed: float, steps: int
         raise ValueError(f"solver must be one of {FLOW_SOLVERS}, got {solver!r}")
     model.set_speed(speed, 0.0, 0.0)
     x0, ss = start_run(model, state)
-    n = model.n_coordinates
     ti = ss.timeIntegration
     ti.startTime, ti.endTime = 0.0, float(t_end)
     ti.numberOfSteps = int(steps)
@@ -76,8 +75,5 @@ def flow(model: Model, state: np.ndarray, t_end: float, speed: float, steps: int
     end = np.concatenate([np.asarray(sd.GetODE2Coordinates()), np.asarray(sd.GetODE2Coordinates_t())])
     out = FlowResult(end, status, message)
     if record:
-        t, q, v = _sensor_history(model)
-        if t.size == 0 or t[0] > 0:
-            t, q, v = np.concatenate([[0.0], t]), np.vstack([x0[:n], q]), np.vstack([x0[n:], v])
-        out.t, out.q, out.v = t, q, v
+        out.t, out.q, out.v = _sensor_history(model, x0)
     return out

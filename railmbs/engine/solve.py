@@ -306,7 +306,6 @@ def simulate(model: Model, t_end: float, state: np.ndarray | None = None, speed:
     model.set_speed(speed, accel, 0.0, position)
     s_start = model.position
     x0, ss = start_run(model, model.state_vector() if state is None else state)
-    n = model.n_coordinates
     ti = ss.timeIntegration
     ti.startTime = 0.0
     ti.endTime = float(t_end)
@@ -325,9 +324,7 @@ def simulate(model: Model, t_end: float, state: np.ndarray | None = None, speed:
         kind = implicit_settings(ti, rtol, atol, modified_newton=True)
     status, message = solve_watched(model, ss, kind, f"integrated {t_end:g} s",
                                     f"Exudyn's {solver} solver did not complete (step size or Newton failure)")
-    t, q, v = _sensor_history(model)
-    if t.size == 0 or t[0] > 0:
-        t, q, v = np.concatenate([[0.0], t]), np.vstack([x0[:n], q]), np.vstack([x0[n:], v])
+    t, q, v = _sensor_history(model, x0)
     traj = Trajectory(t, q, v, model.coordinate_names, status, message,
                       np.concatenate([q[-1], v[-1]]), np.array([model.speed(tt) for tt in t]),
                       position=np.array([model.speed.distance(tt) for tt in t]))
@@ -405,19 +402,25 @@ def solve_watched(model: Model, ss, kind, done: str, failed: str) -> tuple[str, 
     return status, message
 
 
-def _sensor_history(model: Model):
-    """Stored coordinates and velocities of all nodes (sensors added at assembly)."""
+def _sensor_history(model: Model, x0: np.ndarray):
+    """Stored coordinates and velocities of all nodes (sensors added at assembly), led by the start
+    state ``x0`` at t = 0 when the sensors did not record it."""
+    n = model.n_coordinates
     sens = model.info["sensors"]
     cols_q, cols_v, t = [], [], None
     for k in range(0, len(sens), 2):
         dq = np.asarray(model.mbs.GetSensorStoredData(sens[k]))
         dv = np.asarray(model.mbs.GetSensorStoredData(sens[k + 1]))
         if dq.ndim != 2 or dq.shape[0] == 0:
-            return np.zeros(0), np.zeros((0, model.n_coordinates)), np.zeros((0, model.n_coordinates))
+            t, cols_q, cols_v = np.zeros(0), [np.zeros((0, n))], [np.zeros((0, n))]
+            break
         t = dq[:, 0]
         cols_q.append(dq[:, 1:])
         cols_v.append(dv[:, 1:])
-    return t, np.hstack(cols_q), np.hstack(cols_v)
+    q, v = np.hstack(cols_q), np.hstack(cols_v)
+    if t.size == 0 or t[0] > 0:
+        t, q, v = np.concatenate([[0.0], t]), np.vstack([x0[:n], q]), np.vstack([x0[n:], v])
+    return t, q, v
 
 
 def contact_history(model: Model, traj: Trajectory) -> dict:

@@ -128,9 +128,10 @@ def _orbit(r: _Runner, v_start: float, orbit: OrbitOptions | None) -> None:
     r.res.v_nonlinear = found.v_nonlinear
     r.res.status, r.res.message = found.status, found.message
     table = getattr(getattr(r.model.vehicle, "contact", None), "table", None)
-    if found.status != "converged" and hasattr(table, "roughness") and table.roughness() > ROUGH_TABLE:
-        r.res.message += (f". The contact table is rough from row to row (slope changes by {table.roughness():.0%}"
-                          f" per row), which leaves the shooting without a usable derivative: smooth it "
+    rough = table.roughness() if found.status != "converged" and hasattr(table, "roughness") else 0.0
+    if rough > ROUGH_TABLE:
+        r.res.message += (f". The contact table is rough from row to row (slope changes by {rough:.0%} per row), "
+                          f"which leaves the shooting without a usable derivative: smooth it "
                           f"(ContactTable.smoothed, e.g. --param smoothing=1e-4 for the Cooperrider vehicles)")
     r.res.run["seeds"] = found.seeds
     r.res.run["orbit_runs"] = found.runs

@@ -159,6 +159,11 @@ class SolveError(RuntimeError):
         self.last = last
 
 
+def _physical(T: float, V: float) -> None:
+    if not (T > 0 and V > 0):
+        raise SolveError(f"a Newton iterate left the physical range (period {T:.4g} s, speed {V:.4g} m/s)")
+
+
 class OrbitProblem:
     """Shooting problem of ``model`` with the section ``observe``-velocity = 0 (default: the first
     wheelset's lateral displacement). Unknowns ``u`` (scaled): ``z`` without the section component,
@@ -241,14 +246,16 @@ class OrbitProblem:
     # --- flow ---------------------------------------------------------------------------------
     def propagate(self, z: np.ndarray, T: float, V: float, steps: int | None = None, record: int = 0):
         """(z after T at speed V, FlowResult); raises :class:`SolveError` when the run does not complete."""
-        if not (T > 0 and V > 0):
-            raise SolveError(f"a Newton iterate left the physical range (period {T:.4g} s, speed {V:.4g} m/s)")
+        _physical(T, V)
         res = flow(self.model, self.state(z), T, V, steps or self.steps(T), self.opt.solver, record=record)
         self.runs += 1
         self.simulated += T
-        if res.status != "completed":
-            raise SolveError(f"run over one period at {V:.3f} m/s: {res.message}", res.status)
-        return self.reduce(res.state), res
+        return self._end(res.state, res.status, res.message, V), res
+
+    def _end(self, state: np.ndarray, status: str, message: str, V: float) -> np.ndarray:
+        if status != "completed":
+            raise SolveError(f"run over one period at {V:.3f} m/s: {message}", status)
+        return self.reduce(state)
 
     def propagate_many(self, tasks: list[tuple], steps: int) -> list[np.ndarray]:
         """End states of the runs (z, T s, V m/s), each in ``steps`` steps: on the worker processes when
@@ -256,17 +263,11 @@ class OrbitProblem:
         if self.pool is None:
             return [self.propagate(z, T, V, steps)[0] for z, T, V in tasks]
         for _z, T, V in tasks:
-            if not (T > 0 and V > 0):
-                raise SolveError(f"a Newton iterate left the physical range (period {T:.4g} s, speed {V:.4g} m/s)")
+            _physical(T, V)
         out = self.pool.run_many([(self.state(z), T, V, steps, self.opt.solver) for z, T, V in tasks])
         self.runs += len(tasks)
         self.simulated += sum(T for _, T, _ in tasks)
-        ends = []
-        for (_, _, V), (state, status, message) in zip(tasks, out, strict=True):
-            if status != "completed":
-                raise SolveError(f"run over one period at {V:.3f} m/s: {message}", status)
-            ends.append(self.reduce(state))
-        return ends
+        return [self._end(*res, V) for (_, _, V), res in zip(tasks, out, strict=True)]
 
     def vector_field(self, z: np.ndarray, V: float) -> np.ndarray:
         """dz/dt at z (SI), second-order one-sided difference of two short runs of the same integrator."""
