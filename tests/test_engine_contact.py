@@ -228,3 +228,60 @@ def test_full_car_body_bounce_and_pitch_match_the_suspension_chain(cooperrider):
         print(f"car body {name}: Exudyn {got:.5f}, chain {body:.5f} 1/s ({abs(body.imag) / (2 * np.pi):.3f} Hz), "
               f"relative difference {rel:.2e}")
         assert rel < 2e-3
+
+
+def _wheel_loads_across(cooperrider, fade: float, ys: np.ndarray) -> np.ndarray:
+    """Track-vertical force on each wheel of the truck's leading wheelset (N) held at each lateral
+    displacement of ``ys`` (m) at its rigid-contact height and roll plus the static sink."""
+    import dataclasses
+
+    spec = cooperrider.truck(table_dy=1e-5)
+    spec = dataclasses.replace(spec, contact=dataclasses.replace(spec.contact, fade=fade))
+    m = assemble(spec, 50.0)
+    name = "truck leading wheelset"
+    el, i, n = m.elements[name], m.index(f"{name}.x"), m.n_coordinates
+    x = m.state_vector()
+    q, v = x[:n].copy(), x[n:].copy()
+    sink = q[i + 2] - el.rigid_contact(0.0)[0]
+    loads = []
+    for y in ys:
+        z_r, phi_r = el.rigid_contact(y)
+        q[i + 1], q[i + 2], q[i + 3] = y, z_r + sink, phi_r
+        loads.append(el.evaluate(0.0, *el.wheelset_state(q, v, i)).vertical)
+    return np.array(loads)
+
+
+def test_second_contact_points_leave_the_two_point_table_without_a_force_jump(cooperrider):
+    """Our S1002/UIC60 table loses its second contact point at y = +-0.49 mm with a gap of 10 um, less
+    than the static approach (70 um): without the fade the load on it drops out within one row (a
+    jump of 85 kN in the wheel's vertical force, measured, which stopped Newton's method on the
+    truck's periodic orbits); with the default fade the force changes by at most 1.5 kN per 0.5 um."""
+    ys = np.arange(-0.8e-3, 0.8e-3, 5e-7)
+    steps = {fade: np.abs(np.diff(_wheel_loads_across(cooperrider, fade, ys), axis=0)).max()
+             for fade in (0.0, TableContact.__dataclass_fields__["fade"].default)}
+    print("largest change of a wheel's vertical force per 0.5 um (N):", {k: round(v, 1) for k, v in steps.items()})
+    assert steps[0.0] > 5e4  # the jump is there without the fade
+    assert max(steps.values()) == steps[0.0]
+    assert min(steps.values()) < 3e3
+
+
+def test_normal_damping_fades_in_with_the_approach():
+    """The damping weight is 0 at first touch and 1 from DAMPING_ONSET on, continuous in value and
+    slope (C1), so a point entering contact with a nonzero approach rate takes no force at once."""
+    from railmbs.engine import wheelrail_kernel as wk
+
+    d = wk.DAMPING_ONSET
+    assert wk.damping_onset(0.0) == 0.0
+    assert wk.damping_onset(d) == pytest.approx(1.0)
+    assert wk.damping_onset(2 * d) == 1.0
+    h = 1e-9 * d
+    assert (wk.damping_onset(h) - wk.damping_onset(0.0)) / h < 1e-6 / d  # zero slope at touch
+    assert abs(wk.damping_onset(d - h) - 1.0) / h < 1e-6 / d  # and at the onset
+    s = np.linspace(0, d, 101)
+    w = np.array([wk.damping_onset(p) for p in s])
+    assert np.all(np.diff(w) >= 0)
+
+
+def test_fade_must_not_be_negative(cooperrider):
+    with pytest.raises(SpecError, match="fade"):
+        TableContact(cooperrider.contact_table(TABLE_DY), fade=-0.1)

@@ -234,6 +234,24 @@ def rsgeo_truck(cooperrider):
 
 
 @pytest.mark.slow
+def test_default_truck_orbit_converges_on_the_two_point_table(cooperrider):
+    """The default truck (our S1002/UIC60 table, two-point elastic contact) at 80 m/s: Newton's method
+    converges onto the 2 mm hunting orbit the run settles on. Before second contact points faded out
+    of the table (``TableContact.fade``), the scaled residual stalled at 0.05-0.1 (it changed by
+    0.03 for state changes of 0.2 um: the 85 kN force jump at y = 0.49 mm); measured with the fade:
+    residuals 0.026, 5.5e-3, 1.4e-3, 3e-6, 5e-11. Its multipliers are not reliable at this step
+    (monodromy error 0.17-0.24 at 2.5e-4 s, 0.05 at 1.25e-4 s; see docs/ARCHITECTURE.md)."""
+    model = assemble(cooperrider.truck(), 80.0)
+    prob, p = _orbit(model, 80.0, 4e-3, 2.5e-4, t_seed=12.0)
+    print(f"orbit: T {p.period:.6f} s, amplitude {p.amplitude * 1e3:.4f} mm, Newton {p.newton}, monodromy error "
+          f"{p.monodromy_error:.3g}, kink {p.kink:.2g}")
+    assert 1.8e-3 < p.amplitude < 2.2e-3
+    assert p.period == pytest.approx(0.0953, rel=0.01)  # 10.5 Hz, the run's hunting frequency
+    r = prob.residual(prob.pack(prob.reduce(p.state), p.period, p.speed), p.steps)
+    assert np.linalg.norm(r) < 1e-7
+
+
+@pytest.mark.slow
 def test_rsgeo_truck_hunting_orbit_is_the_runs_limit_cycle(rsgeo_truck):
     """The Cooperrider truck on the published model's RSGEO table at 90 m/s: the periodic orbit found by
     shooting from the end of an 8 s run is the limit cycle a long run settles on (amplitude and

@@ -43,13 +43,21 @@ _DELTA, _Y, _Z, _GAP, _M, _N, _PEN, _AB, _C11, _C22, _C23, _WY = range(len(POINT
 _INACTIVE_GAP = 1.0  # m: a slot without a contact point
 
 
-def _contact_slots(table, side: str, single: bool = False) -> list[dict]:
+def _contact_slots(table, side: str, single: bool = False, fade: float = 0.0) -> list[dict]:
     """Up to two contact points per wheel as continuous table columns ("slots").
 
     The table has a primary point (gap 0) and a candidate second point per row. Following the rows
     outwards from y = 0, each point is kept in the slot whose wheel-profile position it continues, so
     a slot does not swap identity at a contact jump (where primary and second exchange roles); a slot
-    without a point carries its last geometry with a gap of 1 m (inactive)."""
+    without a point carries its last geometry with a gap of 1 m (inactive).
+
+    ``fade`` (m of gap per m of lateral displacement, 0: off): where the table loses a second point
+    (its local gap minimum merges into a shoulder of the profile pair) the gap there is often
+    smaller than the static approach (10 um on our S1002/UIC60 table at 0.49 mm, approach 70 um), so
+    a loaded point would drop out within one row: the force jumps, and Newton's method on periodic
+    orbits cannot converge across it. With ``fade`` the rows without a point take the geometry of
+    the nearest row that has one and a gap growing from it at this rate, so the load leaves the
+    point over a lateral distance of about approach / fade."""
     fields = ("delta", "y_track", "z_track", "A", "B", "wheel_y")
     n = table.y.size
     p1 = {f: table[f"{side}_{f}"] for f in fields}
@@ -71,11 +79,11 @@ def _contact_slots(table, side: str, single: bool = False) -> list[dict]:
         if ref is None:
             assign = sorted(pts, key=lambda p: -p["wheel_y"])
         elif len(pts) == 2:
-            keep = abs(pts[0]["wheel_y"] - ref[0]["wheel_y"]) + abs(pts[1]["wheel_y"] - ref[1]["wheel_y"])
-            swap = abs(pts[1]["wheel_y"] - ref[0]["wheel_y"]) + abs(pts[0]["wheel_y"] - ref[1]["wheel_y"])
+            keep = _match_cost(pts, ref)
+            swap = _match_cost(pts[::-1], ref)
             assign = pts if keep <= swap else [pts[1], pts[0]]
         else:
-            k = 0 if abs(pts[0]["wheel_y"] - ref[0]["wheel_y"]) <= abs(pts[0]["wheel_y"] - ref[1]["wheel_y"]) else 1
+            k = 0 if _match_cost([pts[0], None], ref) <= _match_cost([None, pts[0]], ref) else 1
             other = dict(ref[1 - k])
             other["gap"] = _INACTIVE_GAP
             assign = [pts[0], other] if k == 0 else [other, pts[0]]
@@ -89,8 +97,47 @@ def _contact_slots(table, side: str, single: bool = False) -> list[dict]:
         prev[i] = assign
     for slot in slots:
         slot["gap"] = np.minimum(slot["gap"], _INACTIVE_GAP)
+        if fade > 0:
+            _fade_inactive(slot, table.y, fade)
     return slots
 
+
+def _fade_inactive(slot: dict, y: np.ndarray, rate: float) -> None:
+    """In place: each run of inactive rows of ``slot`` between (or beside) rows with a point takes,
+    row by row, the geometry of the nearer of the two bounding rows with a point and a gap growing
+    from that row's gap by ``rate`` (m/m) times the lateral distance (capped at the inactive gap)."""
+    active = slot["gap"] < _INACTIVE_GAP
+    if active.all() or not active.any():
+        return
+    idx = np.flatnonzero(active)
+    rows = np.flatnonzero(~active)
+    # nearest row with a point below and above each inactive row (-1 / n where there is none)
+    k = np.searchsorted(idx, rows)
+    below = np.where(k > 0, idx[np.maximum(k - 1, 0)], -1)
+    above = np.where(k < idx.size, idx[np.minimum(k, idx.size - 1)], -1)
+    gap = slot["gap"]
+    g_below = np.where(below >= 0, gap[below] + rate * np.abs(y[rows] - y[below]), np.inf)
+    g_above = np.where(above >= 0, gap[above] + rate * np.abs(y[rows] - y[above]), np.inf)
+    src = np.where(g_below <= g_above, below, above)
+    new_gap = np.minimum(np.minimum(g_below, g_above), _INACTIVE_GAP)
+    for f, col in slot.items():
+        if f != "gap":
+            col[rows] = col[src]
+    gap[rows] = new_gap
+
+
+
+def _match_cost(assign: list, ref: list) -> float:
+    """Distance on the wheel profile (m) between the points ``assign`` (None: no point) and the slots
+    of the previous row ``ref`` they would continue. Only slots that had a point count: an inactive
+    slot's carried geometry is not a point to be continued (counting it once sent the primary point
+    of our table at y = 3.91 mm into the other slot, so it left one slot and entered the other within
+    one row)."""
+    cost = 0.0
+    for p, r in zip(assign, ref, strict=True):
+        if r["gap"] < _INACTIVE_GAP:
+            cost += abs(p["wheel_y"] - r["wheel_y"]) if p is not None else 1.0
+    return cost
 
 
 def _rxyz_g(rot) -> tuple:
@@ -213,7 +260,8 @@ class WheelRailElement:
         names, cols = ["z", "phi"], [t["z"], t["phi"]]
         self._slots = {}
         for side in SIDES:
-            slots = _contact_slots(t, side, single=not (self.contact.two_point and self.normal == "elastic"))
+            slots = _contact_slots(t, side, single=not (self.contact.two_point and self.normal == "elastic"),
+                                   fade=self.contact.fade)
             self._slots[side] = len(slots)
             for k, slot in enumerate(slots):
                 ell, _ = ellipse_columns(slot["A"], slot["B"], nu)
@@ -305,7 +353,7 @@ class WheelRailElement:
                     continue
                 N = self._estar * (pen / (row[o + _PEN] * row[o + _AB] ** (1.0 / 3.0))) ** 1.5
                 pen_rate = -sgn * rz * dphid * sd - (zd - dz_dy * yd + ry * dphid) * cd
-                N = N + self.contact.damping * pen_rate
+                N = N + self.contact.damping * wk.damping_onset(pen) * pen_rate
                 if N > 0.0:
                     out.append((w, (0.0, ry, rz), delta, N, row, o))
         return out

@@ -40,11 +40,25 @@ LAW_CODES = {"kalker": 1, "she": 2, "vermeulen_johnson": 3, "polach": 4}
  P_F33, P_CONICITY, P_L0, P_Y0, P_INV_DY, P_NROWS, P_SLOTS_LEFT, P_SLOTS_RIGHT, P_KA, P_KS, P_A_FRIC, P_B_FRIC,
  P_SPEED) = range(26)
 N_PARAMS = 26
+# normal damping fades in over the first DAMPING_ONSET (m) of approach (C1 smoothstep): a point that
+# comes into contact with a nonzero approach rate would otherwise take the force c * rate at once,
+# a jump in the vector field at every entry of a second contact point (measured on the Cooperrider
+# truck: it stops the continuation of periodic orbits and spoils their monodromy matrices); the
+# primary points run at 40-100 um of approach and never see the fade
+DAMPING_ONSET = 1e-5
 
 # columns of one contact slot (the order of wheelrail.POINT_COLUMNS)
 _DELTA, _Y, _Z, _GAP, _M, _N, _PEN, _AB, _C11, _C22, _C23 = range(11)
 SLOT_WIDTH = 12
 MAX_POINTS = 4
+
+
+@njit(cache=True)
+def damping_onset(pen):
+    """Weight (0..1) of the normal damping at the approach ``pen`` (m): 3 s^2 - 2 s^3 with
+    s = pen / DAMPING_ONSET below the onset, 1 above."""
+    s = pen / DAMPING_ONSET
+    return s * s * (3.0 - 2.0 * s) if s < 1.0 else 1.0
 
 
 @njit(cache=True)
@@ -183,7 +197,7 @@ def contact_forces(p, coef, V, Omega, kap, load_factor, y, z, phi, psi, vx, vy, 
                     continue
                 N = p[P_ESTAR] * (pen / (row[o + _PEN] * row[o + _AB] ** (1.0 / 3.0))) ** 1.5
                 pen_rate = -sgn * rz * dphid * sd - (vz - dz_dy * vy + ry * dphid) * cd
-                N = N + p[P_DAMPING] * pen_rate
+                N = N + p[P_DAMPING] * damping_onset(pen) * pen_rate
                 if N > 0.0:
                     pw[npts], po[npts], pdelta[npts], pN[npts] = wh, o, delta, N
                     prho[npts, 0], prho[npts, 1] = ry, rz

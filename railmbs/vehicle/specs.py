@@ -294,19 +294,27 @@ class TableContact:
     contact with Young's modulus ``E`` (Pa) and Poisson ratio ``nu`` (-), and a viscous normal
     ``damping`` (N s/m per wheel) in elastic contact: about 6 % of critical for the wheelset bouncing
     on the Hertz stiffness (1.4e9 N/m); without it the explicit integrators let the undamped contact
-    vibrations grow until the wheels lift. ``two_point``: use the table's second contact point too
+    vibrations grow until the wheels lift. It fades in over the first 10 um of approach
+    (:data:`railmbs.engine.wheelrail_kernel.DAMPING_ONSET`), so a point entering contact takes no
+    force at once. ``two_point``: use the table's second contact point too
     (elastic contact only), so that the load passes smoothly from tread to flange at contact jumps;
-    False gives the single-point (RSGEO-like) model."""
+    False gives the single-point (RSGEO-like) model. ``fade`` (m/m, two-point contact only): where
+    the table loses a second point with a gap smaller than the wheel's approach, its gap is made to
+    grow at this rate beyond that row instead of the point vanishing within one row (a force jump;
+    see :func:`railmbs.engine.wheelrail._contact_slots`); 0 switches it off. At 0.5 the load leaves
+    such a point over about 0.15 mm of lateral travel on the Cooperrider truck."""
 
     table: object
     E: float = 2.1e11
     nu: float = 0.28
     damping: float = 1.0e5
     two_point: bool = True
+    fade: float = 0.5
 
     def __post_init__(self) -> None:
         _finite("E", self.E, "Pa", positive=True)
         _finite("damping", self.damping, "N s/m", nonneg=True)
+        _finite("fade", self.fade, "m of gap per m of lateral displacement", nonneg=True)
         if not 0 <= self.nu < 0.5:
             raise SpecError(f"nu must lie in [0, 0.5), got {self.nu}")
 
