@@ -191,3 +191,40 @@ def test_smoothing_removes_the_rsgeo_jumps_and_row_noise():
         ct.smoothed(-1e-4)
     with pytest.raises(ValueError, match="in mm"):
         ct.smoothed(0.1)
+
+
+def test_element_normal_force_at_the_rsgeo_penetration_is_the_tabulated_force(cooperrider):
+    """The RSGEO file is tabulated at a static wheel load: at each row the wheel's Hertz law in the
+    wheel-rail element (its prepared columns: the ellipse coefficient and the curvature sum) must
+    give the tabulated normal force at the tabulated penetration. Found: the file's penetration
+    column is the *vertical* approach of the *other* wheel (the row at -y), so the normal approach of
+    the wheel at row y is penetration(-y) cos(contact angle(y)). Read that way the force is
+    reproduced to 1e-3 on 3362 of the 3401 rows, tread and flange (the RMS error is 3.7 %); the 39 others lie
+    at the contact jumps (7.21-7.36, 7.65-7.80, 8.86 mm and one row at 1.73 mm), up to 65 %, where
+    the column lags the jump. Read at the same row, as the layout suggests, the error is 27 %
+    (median) and 400 % in the flange."""
+    from railmbs.contact.hertz import effective_modulus
+    from railmbs.engine import assemble
+
+    m = assemble(cooperrider.truck(table="rsgeo", G=cooperrider.DYTSI_G), 50.0)
+    el = m.elements["truck leading wheelset"]
+    t = el.contact.table
+    rows = np.array(el._rows)
+    ix = el._ix
+    es = effective_modulus(el.contact.E, el.contact.nu)
+    N_tab = t["left_normal_force_rsgeo"]
+    delta = rows[:, ix["left0_delta"]]
+
+    def element_force(approach):
+        scale = rows[:, ix["left0_hz_pen"]] * rows[:, ix["left0_AB"]] ** (1 / 3)
+        return es * (np.maximum(approach, 0) / scale) ** 1.5
+
+    other = element_force(t["right_penetration_rsgeo"] * np.cos(delta))  # the row at -y, made normal
+    same = element_force(t["left_penetration_rsgeo"])
+    err_other, err_same = np.abs(other / N_tab - 1), np.abs(same / N_tab - 1)
+    flange = np.abs(t.y) > 8.5e-3
+    print(f"rows within 1e-3: {(err_other < 1e-3).sum()} of {t.y.size}; rms {np.sqrt(np.mean(err_other**2)):.3f}; "
+          f"same-row reading: median {np.median(err_same):.3f}, flange max {err_same[flange].max():.2f}")
+    assert (err_other < 1e-3).mean() > 0.985
+    assert (err_other[flange] < 1e-3).mean() > 0.99  # the flange rows too
+    assert np.median(err_same) > 0.1  # the same-row reading is not the file's convention

@@ -13,9 +13,16 @@ other wheel follows by symmetry (looked up at -y). Columns, in order:
  6    rolling radius                                               m
  7-9  Kalker coefficients C11, C22, C23                            -
  10   vertical contact position                                    m
- 11   penetration (approach) at the tabulated normal force         m
+ 11   vertical approach of the other wheel (see below)              m
  12   lateral contact position on the rail (track frame)           m
 ====  ==========================================================  =====
+
+Column 11 is not the normal approach of the row's wheel: in the DTU file it is the vertical
+approach of the opposite wheel, so the normal approach of the wheel at row y is
+``penetration(-y) * cos(contact angle(y))``. Read so, Hertz with the row's semi-axes gives the
+tabulated normal force to 1e-3 on 3362 of 3401 rows (the others at the contact jumps;
+tests/test_table_conicity.py). The engine does not use the column: its elastic contact computes
+the approach from the wheelset's position.
 """
 
 from __future__ import annotations

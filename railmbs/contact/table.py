@@ -164,8 +164,8 @@ class ContactTable:
         """This table with every column convolved along y with a Gaussian of standard deviation
         ``width`` (m); ``width = 0`` returns the table itself. The rows stay where they are.
 
-        The engine interpolates linearly between rows, so the wheel-rail forces are as rough as the
-        table: where the contact point jumps (:meth:`jumps`) they jump, and where the tabulated
+        The engine interpolates between rows (monotone cubic Hermite), so the wheel-rail forces are as
+        rough as the table: where the contact point jumps (:meth:`jumps`) they jump, and where the tabulated
         values carry row-to-row noise (a file printed with 8 digits at 0.01 mm spacing: its contact
         angle's slope changes by a median 8 % from row to row, :meth:`roughness`) their derivatives jump at every row. A
         fixed-step integrator's map then has no usable derivative: finite-difference monodromy
