@@ -181,7 +181,19 @@ class ContactTable:
             return self
         from scipy.ndimage import gaussian_filter1d
 
-        data = gaussian_filter1d(self.data, width / self.dy, axis=0, mode="nearest", truncate=5.0)
+        sigma = width / self.dy
+        data = gaussian_filter1d(self.data, sigma, axis=0, mode="nearest", truncate=5.0)
+        # columns with gaps (a second contact point exists only on some rows, NaN elsewhere): a
+        # normalised convolution over the rows that have a value, the others stay NaN
+        holes = ~np.isfinite(self.data)
+        if holes.any():
+            have = (~holes).astype(float)
+            filled = np.where(holes, 0.0, self.data)
+            num = gaussian_filter1d(filled, sigma, axis=0, mode="nearest", truncate=5.0)
+            den = gaussian_filter1d(have, sigma, axis=0, mode="nearest", truncate=5.0)
+            cols = holes.any(axis=0)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                data[:, cols] = np.where(holes[:, cols], np.nan, num[:, cols] / den[:, cols])
         desc = dict(self.description)
         desc["smoothing_m"] = width
         return ContactTable(self.y, data, self.columns, self.r0, description=desc)

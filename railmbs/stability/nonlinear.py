@@ -18,6 +18,8 @@ import math
 import time
 from dataclasses import asdict
 
+import numpy as np
+
 from .. import __version__
 from ..engine import Model
 from .continuation import _continuation
@@ -133,6 +135,12 @@ def _orbit(r: _Runner, v_start: float, orbit: OrbitOptions | None) -> None:
         r.res.message += (f". The contact table is rough from row to row (slope changes by {rough:.0%} per row), "
                           f"which leaves the shooting without a usable derivative: smooth it "
                           f"(ContactTable.smoothed, e.g. --param smoothing=1e-4 for the Cooperrider vehicles)")
+    errors = [p.monodromy_error for b in found.branches for p in b.points]
+    if found.status != "converged" and errors and np.median(errors) > opt.shooting.monodromy_tol:
+        r.res.message += (f". The orbits' monodromy matrices are inaccurate (median error {np.median(errors):.2g} "
+                          f"at the {opt.shooting.step:g} s step, tolerance {opt.shooting.monodromy_tol:g}): the "
+                          f"fixed-step map does not resolve the contact's fastest changes; a smaller step "
+                          f"(ShootingOptions.step, --orbit-step, e.g. half) usually lets the branch go on")
     r.res.run["seeds"] = found.seeds
     r.res.run["orbit_runs"] = found.runs
     r.res.run["simulated_s"] += found.simulated_s
