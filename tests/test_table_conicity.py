@@ -228,3 +228,33 @@ def test_element_normal_force_at_the_rsgeo_penetration_is_the_tabulated_force(co
     assert (err_other < 1e-3).mean() > 0.985
     assert (err_other[flange] < 1e-3).mean() > 0.99  # the flange rows too
     assert np.median(err_same) > 0.1  # the same-row reading is not the file's convention
+
+
+def test_dytsi_reading_of_the_rsgeo_penetration_column(cooperrider):
+    """``penetration="column"`` (DYTSI's normal law, sheet §3.3): the element's wheel takes the
+    tabulated normal force at the same row's penetration column, on every row; the contact is then
+    softer than Hertz's at the flange root (the scale is the ratio of the two approaches)."""
+    from railmbs.contact.hertz import effective_modulus
+    from railmbs.engine import assemble
+
+    m = assemble(cooperrider.truck(table="rsgeo", G=cooperrider.DYTSI_G, penetration="column"), 50.0)
+    el = m.elements["truck leading wheelset"]
+    t = el.contact.table
+    rows, ix = np.array(el._rows), el._ix
+    es = effective_modulus(el.contact.E, el.contact.nu)
+    for side in ("left", "right"):
+        scale = rows[:, ix[f"{side}0_hz_pen"]] * rows[:, ix[f"{side}0_AB"]] ** (1 / 3)
+        force = es * (t[f"{side}_penetration_rsgeo"] / scale) ** 1.5
+        # to 1e-5: the element takes its Hertz coefficients from a table (ellipse_columns), the scale
+        # was made with hertz_contact; they differ by 1e-6
+        assert np.allclose(force, t[f"{side}_normal_force_rsgeo"], rtol=1e-5)
+    s = t["left_approach_scale"]
+    root = (t.y > 8.5e-3) & (t.y < 9.5e-3)
+    print(f"approach scale: tread {s[np.abs(t.y) < 8.5e-3].min():.2f}-{s[np.abs(t.y) < 8.5e-3].max():.2f}, "
+          f"flange root median {np.median(s[root]):.2f}")
+    assert np.median(s[root]) > 1.8
+    assert s[t.y.size // 2] == pytest.approx(1.0, abs=1e-3)  # centred: both readings agree
+    with pytest.raises(ValueError, match="penetration"):
+        cooperrider.truck(table="rsgeo", penetration="file")
+    with pytest.raises(ValueError, match="table='rsgeo'"):
+        cooperrider.truck(penetration="column")

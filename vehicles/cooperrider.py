@@ -81,12 +81,13 @@ F_PRIM = (M_CAR + 2 * M_FRAME) * G_ACC / 8  # 61 589.4 N per primary vertical sp
 
 
 @lru_cache(maxsize=2)
-def rsgeo_table(nu: float = NU):
+def rsgeo_table(nu: float = NU, penetration: str = "hertz"):
     """Kik's RSGEO table of S1002 on UIC60 1:40 shipped with DYTSI (sheet §3.2), the table of the
     published model. Its flange contact starts near 7.9 mm, against 6.3 mm for our geometry at
-    gauge 1435 mm and flange-back spacing 1360 mm."""
+    gauge 1435 mm and flange-back spacing 1360 mm. ``penetration``: see
+    :func:`railmbs.contact.rsgeo_contact_table` (``"column"``: DYTSI's normal stiffness)."""
     path = files("railmbs.contact") / "data" / "rsgeo_s1002_uic60_1in40_dytsi.dat"
-    return rsgeo_contact_table(read_rsgeo(path), E=E_STEEL, nu=nu, r0=R0)
+    return rsgeo_contact_table(read_rsgeo(path), E=E_STEEL, nu=nu, r0=R0, penetration=penetration)
 
 
 @lru_cache(maxsize=4)
@@ -143,18 +144,21 @@ def _truck_elements(tag: str, x_frame: float, upper: str, d_vertical: float = D4
     return frame, wheelsets, elements
 
 
-def _table(table: str, table_dy: float, nu: float, smoothing: float = 0.0):
+def _table(table: str, table_dy: float, nu: float, smoothing: float = 0.0, penetration: str = "hertz"):
+    if penetration != "hertz" and table != "rsgeo":
+        raise ValueError(f"penetration = {penetration!r} reads the RSGEO file's penetration column; it needs "
+                         f"table='rsgeo'")
     if table == "railmbs":
         return contact_table(table_dy).smoothed(smoothing)
     if table == "rsgeo":
-        return rsgeo_table(nu).smoothed(smoothing)
+        return rsgeo_table(nu, penetration).smoothed(smoothing)
     raise ValueError(f"table must be 'railmbs' (our S1002/UIC60 1:40 geometry) or 'rsgeo' (DYTSI's RSGEO file), "
                      f"got {table!r}")
 
 
 def truck(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU, table_dy: float = 1e-5,
           normal: str = "elastic", two_point: bool = True, table: str = "railmbs",
-          primary_vertical_damping: float = D4, smoothing: float = 0.0) -> VehicleSpec:
+          primary_vertical_damping: float = D4, smoothing: float = 0.0, penetration: str = "hertz") -> VehicleSpec:
     """The Cooperrider truck alone under a car body held fixed (sheet §5); frame centre at x = 0.
 
     ``table="rsgeo"`` uses the published model's RSGEO table (single-point contact).
@@ -163,24 +167,30 @@ def truck(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = M
     pitch/bounce mode (7.9 Hz) is damped only through the contact.
     ``smoothing`` (m): standard deviation of a Gaussian smoothing of the table along y
     (:meth:`~railmbs.contact.ContactTable.smoothed`), which makes the single-point RSGEO table's
-    contact-point jumps continuous for the periodic-orbit method."""
+    contact-point jumps continuous for the periodic-orbit method. ``penetration="column"`` (with
+    ``table="rsgeo"``): DYTSI's normal stiffness, which reads the file's penetration column at the
+    same row (sheet §3.3); that column is the other wheel's vertical approach, so DYTSI's contact is
+    softer than Hertz's for the tabulated ellipse by a median factor 2.08 at the flange root
+    (8.5-9.5 mm) and by 0.72-1.44 on the tread."""
     frame, wheelsets, elements = _truck_elements("truck", 0.0, "ground", primary_vertical_damping)
-    contact = TableContact(_table(table, table_dy, nu, smoothing), E=E_STEEL, nu=nu, two_point=two_point)
+    contact = TableContact(_table(table, table_dy, nu, smoothing, penetration), E=E_STEEL, nu=nu,
+                           two_point=two_point)
     wheel_load = (2 * F_PRIM + M_WS * G_ACC) / 2  # 66 602.3 N (§2.3)
     return VehicleSpec("Cooperrider truck", (frame, *wheelsets), tuple(elements), contact, _creep(law, G, nu, mu),
                        normal=normal, wheel_load=wheel_load)
 
 
 def car(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU, table_dy: float = 1e-5,
-        normal: str = "elastic", table: str = "railmbs", smoothing: float = 0.0) -> VehicleSpec:
+        normal: str = "elastic", table: str = "railmbs", smoothing: float = 0.0,
+        penetration: str = "hertz") -> VehicleSpec:
     """The four-axle Cooperrider car: car body on two trucks at x = +-7.5 m.
 
     ``table="rsgeo"`` uses the published model's RSGEO table (single-point contact); ``smoothing``
-    (m) as for :func:`truck`."""
+    (m), ``penetration`` as for :func:`truck`."""
     body = CarBody("car body", M_CAR, I_CAR, (0.0, 0.0, Z_CAR), free=("y", "z", "roll", "pitch", "yaw"))
     f1, w1, e1 = _truck_elements("leading", U1, body.name)
     f2, w2, e2 = _truck_elements("trailing", -U1, body.name)
-    contact = TableContact(_table(table, table_dy, nu, smoothing), E=E_STEEL, nu=nu)
+    contact = TableContact(_table(table, table_dy, nu, smoothing, penetration), E=E_STEEL, nu=nu)
     return VehicleSpec("Cooperrider car", (body, f1, *w1, f2, *w2), tuple(e1 + e2), contact, _creep(law, G, nu, mu),
                        normal=normal)
 

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from .ellipse import ellipse_columns
-from .hertz import HertzCoefficients, effective_modulus, hertz_coefficients, scale_coefficients
+from .hertz import HertzCoefficients, effective_modulus, hertz_coefficients, hertz_contact, scale_coefficients
 from .table import ContactTable
 
 RSGEO_FIELDS = ("y", "normal_force", "delta", "a", "b", "a_w", "r", "c11", "c22", "c23", "z_contact",
@@ -179,7 +179,8 @@ def _curvatures_from_ellipse(a: np.ndarray, b: np.ndarray, N: np.ndarray, e_star
     return A, k * A
 
 
-def rsgeo_contact_table(rs: RsgeoTable, E: float = 2.1e11, nu: float = 0.27, r0: float | None = None) -> ContactTable:
+def rsgeo_contact_table(rs: RsgeoTable, E: float = 2.1e11, nu: float = 0.27, r0: float | None = None,
+                        penetration: str = "hertz") -> ContactTable:
     """A :class:`ContactTable` the wheel-rail element can use, from an RSGEO table.
 
     Per wheel (left at +y, right looked up at -y as in the DTU tools): contact angle, rolling radius
@@ -191,7 +192,18 @@ def rsgeo_contact_table(rs: RsgeoTable, E: float = 2.1e11, nu: float = 0.27, r0:
     Poisson ratio ``nu`` (-), so the element's Hertz ellipse reproduces the table at that load and
     scales with N^(1/3) away from it. ``r0`` (m) is the nominal rolling radius the table is
     declared for (default: its radius at y = 0); the nominal spin uses the tabulated radius at
-    y = 0 either way."""
+    y = 0 either way.
+
+    ``penetration``: ``"hertz"`` (default): the wheel's approach under the tabulated force is
+    Hertz's for the recovered curvatures (the file's penetration column, read as in the module
+    docstring, agrees to 1e-3 on 99 % of the rows); ``"column"``: DYTSI's reading (its normal law
+    N = N0 (1 + dq / q0)^(3/2) takes q0 from the same row, sheet §3.3), under which the tabulated
+    force needs the same row's penetration column as approach: the table gets columns
+    ``{side}_approach_scale`` = q0 / Hertz approach (on the published file 0.72-1.44 on the
+    tread, median 2.08 at the flange root 8.5-9.5 mm with a peak of 2.96, 1.56 at 9.5-11 mm), so
+    the contact stiffness 1.5 N0 / q0 is lower by that factor (higher where it is below 1)."""
+    if penetration not in ("hertz", "column"):
+        raise ValueError(f"penetration must be 'hertz' or 'column' (DYTSI's reading), got {penetration!r}")
     if not (E > 0):
         raise ValueError(f"E must be positive (Pa), got {E}")
     if not (0 <= nu < 0.5):
@@ -213,6 +225,9 @@ def rsgeo_contact_table(rs: RsgeoTable, E: float = 2.1e11, nu: float = 0.27, r0:
                   "y_track": grid + sgn * a_w, "z_track": base[f"{side}_z_track"], "A": A, "B": B,
                   "wheel_y": a_w - a_w[grid.size // 2], "a_rsgeo": a, "b_rsgeo": b,
                   "penetration_rsgeo": base[f"{side}_penetration"], "normal_force_rsgeo": N}
+        if penetration == "column":
+            q_hertz = np.array([hertz_contact(p, q, n, E, nu).penetration for p, q, n in zip(A, B, N, strict=True)])
+            fields["approach_scale"] = base[f"{side}_penetration"] / q_hertz
         for f, v in fields.items():
             cols.append(f"{side}_{f}")
             data.append(v)

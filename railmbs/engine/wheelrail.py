@@ -62,6 +62,8 @@ def _contact_slots(table, side: str, single: bool = False, fade: float = 0.0) ->
     n = table.y.size
     p1 = {f: table[f"{side}_{f}"] for f in fields}
     p1["gap"] = np.zeros(n)
+    if f"{side}_approach_scale" in table.columns:  # single-point tables only (RSGEO, DYTSI's reading)
+        p1["approach_scale"] = table[f"{side}_approach_scale"]
     if single or f"{side}_wheel_y2" not in table.columns:
         return [p1]
     p2 = {f: table[f"{side}_{f}2"] for f in fields}
@@ -266,6 +268,8 @@ class WheelRailElement:
             for k, slot in enumerate(slots):
                 ell, _ = ellipse_columns(slot["A"], slot["B"], nu)
                 slot.update(ell)
+                if "approach_scale" in slot:  # the approach at the tabulated force is the table's
+                    slot["hz_pen"] = slot["hz_pen"] * slot["approach_scale"]
                 slot["AB"] = slot["A"] + np.maximum(slot["B"], 0.02 * slot["A"])
                 for f in POINT_COLUMNS:
                     names.append(f"{side}{k}_{f}")
