@@ -258,3 +258,21 @@ def test_dytsi_reading_of_the_rsgeo_penetration_column(cooperrider):
         cooperrider.truck(table="rsgeo", penetration="file")
     with pytest.raises(ValueError, match="table='rsgeo'"):
         cooperrider.truck(penetration="column")
+
+
+def test_smoothing_keeps_the_rows_without_a_second_point(cooperrider):
+    """Our table has a second contact point on some rows only (NaN elsewhere): smoothing keeps that
+    pattern and smooths the second point's columns over the rows that have one (a plain Gaussian
+    would spread the NaN over 5 widths and lose the second point near every row without one)."""
+    t = cooperrider.contact_table(1e-5)
+    s = t.smoothed(1e-4)
+    for col in ("left_gap2", "left_delta2", "right_wheel_y2"):
+        assert np.array_equal(np.isnan(s[col]), np.isnan(t[col]))
+    have = np.isfinite(t["left_delta2"])
+    assert have.sum() > 100
+    assert np.abs(s["left_delta2"][have] - t["left_delta2"][have]).max() > 0  # smoothed ...
+    assert np.nanmax(np.abs(s["left_delta2"] - t["left_delta2"])) < 0.5  # ... not replaced (rad)
+    from scipy.ndimage import gaussian_filter1d
+
+    plain = gaussian_filter1d(t["left_delta"], 10.0, mode="nearest", truncate=5.0)  # 0.1 mm / 0.01 mm rows
+    assert np.allclose(s["left_delta"], plain, rtol=0, atol=1e-12)  # columns without gaps as before
