@@ -497,3 +497,36 @@ def test_branches_are_told_apart_by_section_value_and_mirror_images_merged():
     assert _same_branch([asym], 66.7, 7.465e-3, 0.20585, mirrored, tol=0.005, mirror=0.0) == \
         "asymmetric (mirror image)"
     assert _same_branch([asym], 66.7, 7.465e-3, 0.20585, mirrored, tol=0.005) is None
+
+
+@pytest.mark.validation
+def test_default_truck_fold_by_orbits_is_bracketed_by_48_s_holds(cooperrider):
+    """The default truck (our table, two-point elastic contact), on demand (about 30 min): the branch
+    from a run at 80 m/s, at the 1.25e-4 s orbit step (at 2.5e-4 s the continuation stalls at
+    78.28 m/s: the monodromy matrices are too inaccurate there), ends in a fold; 48 s runs of the
+    same integrator decay 0.5 m/s below it and keep the hunting orbit 0.5 m/s above it.
+    Measured 2026-12-17: fold 64.029 m/s (0.74 mm, period 0.0942 s, real multiplier 0.9995),
+    121 orbits; holds: 0.0000 mm at -0.5 m/s after 30 s, 0.8183 mm at +0.5 m/s after 48 s;
+    continuation with 10 s runs and 20 s sustained: stable at 64.06, none at 63.98 m/s."""
+    from railmbs.engine.flow import flow
+
+    model = assemble(cooperrider.truck(), 80.0)
+    step = 1.25e-4
+    opt = OrbitOptions(seed_speeds=(80.0,), seed_amplitudes=(4e-3,), seed_time=6.0, v_min=40.0, v_max=100.0,
+                       shooting=ShootingOptions(step=step))
+    res = nonlinear_critical_speed(model, "orbit", v_start=80.0, orbit=opt)
+    print(res.status, res.message)
+    assert res.status == "converged"
+    v_n = res.v_nonlinear
+    i = model.index("truck leading wheelset.y")
+    x = disturbed_everywhere(model, 4e-3)
+    for V in (75.0, 68.0, v_n + 1.5, v_n + 0.5):  # down the stable branch, as the continuation goes
+        x = flow(model, x, 12.0, V, int(round(12.0 / step)), "rk4").state
+    amps = {}
+    for dv in (-0.5, 0.5):
+        run = flow(model, x, 48.0, v_n + dv, int(round(48.0 / step)), "rk4", record=9600)
+        assert run.status == "completed"
+        amps[dv] = 0.5 * float(np.ptp(run.q[run.t >= 47.0, i]))
+    print(f"v_n {v_n:.3f} m/s; after 48 s: {amps[-0.5] * 1e3:.4f} mm at -0.5, {amps[0.5] * 1e3:.4f} mm at +0.5")
+    assert amps[-0.5] < 1e-5
+    assert amps[0.5] > 0.5e-3
