@@ -81,6 +81,7 @@ F_PRIM = (M_CAR + 2 * M_FRAME) * G_ACC / 8  # 61 589.4 N per primary vertical sp
 
 
 CONTACT_DAMPING = 1.0e5  # N s/m per wheel, viscous normal damping of elastic contact (estimate, not in the sheet)
+FADE = 0.5  # m/m, fade rate of second contact points (TableContact.fade)
 
 
 @lru_cache(maxsize=2)
@@ -162,7 +163,7 @@ def _table(table: str, table_dy: float, nu: float, smoothing: float = 0.0, penet
 def truck(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU, table_dy: float = 1e-5,
           normal: str = "elastic", two_point: bool = True, table: str = "railmbs",
           primary_vertical_damping: float = D4, smoothing: float = 0.0, penetration: str = "hertz",
-          contact_damping: float = CONTACT_DAMPING) -> VehicleSpec:
+          contact_damping: float = CONTACT_DAMPING, fade: float = FADE) -> VehicleSpec:
     """The Cooperrider truck alone under a car body held fixed (sheet §5); frame centre at x = 0.
 
     ``table="rsgeo"`` uses the published model's RSGEO table (single-point contact).
@@ -177,10 +178,12 @@ def truck(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = M
     softer than Hertz's for the tabulated ellipse by a median factor 2.08 at the flange root
     (8.5-9.5 mm) and by 0.72-1.44 on the tread. ``contact_damping`` (N s/m per wheel): the viscous
     normal damping of elastic contact (:class:`~railmbs.vehicle.TableContact`); the sheet's
-    normal law has none (§3.3)."""
+    normal law has none (§3.3). ``fade`` (m/m): how fast a second contact point our two-point table
+    loses fades out (:class:`~railmbs.vehicle.TableContact`); a regularisation, and results that
+    depend on it are model uncertainty (docs/ARCHITECTURE.md)."""
     frame, wheelsets, elements = _truck_elements("truck", 0.0, "ground", primary_vertical_damping)
     contact = TableContact(_table(table, table_dy, nu, smoothing, penetration), E=E_STEEL, nu=nu,
-                           two_point=two_point, damping=contact_damping)
+                           two_point=two_point, damping=contact_damping, fade=fade)
     wheel_load = (2 * F_PRIM + M_WS * G_ACC) / 2  # 66 602.3 N (§2.3)
     return VehicleSpec("Cooperrider truck", (frame, *wheelsets), tuple(elements), contact, _creep(law, G, nu, mu),
                        normal=normal, wheel_load=wheel_load)
@@ -188,16 +191,16 @@ def truck(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = M
 
 def car(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU, table_dy: float = 1e-5,
         normal: str = "elastic", table: str = "railmbs", smoothing: float = 0.0,
-        penetration: str = "hertz", contact_damping: float = CONTACT_DAMPING) -> VehicleSpec:
+        penetration: str = "hertz", contact_damping: float = CONTACT_DAMPING, fade: float = FADE) -> VehicleSpec:
     """The four-axle Cooperrider car: car body on two trucks at x = +-7.5 m.
 
     ``table="rsgeo"`` uses the published model's RSGEO table (single-point contact); ``smoothing``
-    (m), ``penetration``, ``contact_damping`` (N s/m) as for :func:`truck`."""
+    (m), ``penetration``, ``contact_damping`` (N s/m), ``fade`` (m/m) as for :func:`truck`."""
     body = CarBody("car body", M_CAR, I_CAR, (0.0, 0.0, Z_CAR), free=("y", "z", "roll", "pitch", "yaw"))
     f1, w1, e1 = _truck_elements("leading", U1, body.name)
     f2, w2, e2 = _truck_elements("trailing", -U1, body.name)
     contact = TableContact(_table(table, table_dy, nu, smoothing, penetration), E=E_STEEL, nu=nu,
-                           damping=contact_damping)
+                           damping=contact_damping, fade=fade)
     return VehicleSpec("Cooperrider car", (body, f1, *w1, f2, *w2), tuple(e1 + e2), contact, _creep(law, G, nu, mu),
                        normal=normal)
 
