@@ -499,6 +499,7 @@ def test_branches_are_told_apart_by_section_value_and_mirror_images_merged():
     assert _same_branch([asym], 66.7, 7.465e-3, 0.20585, mirrored, tol=0.005) is None
 
 
+@pytest.mark.slow  # also slow: `-m 'not slow'` (the quick suite) replaces the default `not validation`
 @pytest.mark.validation
 def test_default_truck_fold_by_orbits_is_bracketed_by_48_s_holds(cooperrider):
     """The default truck (our table, two-point elastic contact), on demand (about 30 min): the branch
