@@ -196,7 +196,7 @@ def periodic_orbit(rhs_at, x0: np.ndarray, T0: float, V0: float, section: int, f
     sol = root(F, w0, jac=jac, method="hybr", options={"xtol": 1e-10})
     # MINPACK stops with "not making good progress" once the integrator's noise floor is reached
     if not sol.success and not np.linalg.norm(sol.fun) < 1e-8:
-        raise RuntimeError(f"reference orbit not found: {sol.message}")
+        raise RuntimeError(f"reference orbit not found: {sol.message} (scaled residual {np.linalg.norm(sol.fun):.2g})")
     return unpack(sol.x)
 
 

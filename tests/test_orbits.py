@@ -164,10 +164,19 @@ def test_lateral_truck_orbits_and_fold_match_an_independent_solver(cooperrider):
     k = min(range(len(br.points)), key=lambda i: br.points[i].speed)
     start = {"x": ref_state(br.points[k]), "T": br.points[k].period, "V": br.points[k].speed}
 
+    first = dict(start)
+
     def v_of(a):
-        x0 = start["x"].copy()
-        x0[0] = a
-        x, T, V = ref.periodic_orbit(rhs_at, x0, start["T"], start["V"], section=6, fixed=0)
+        # from the last orbit found; where MINPACK stalls from there (a far probe of the bounded
+        # search moved it: measured once, scaled residual 4.9e-6), again from the branch's own orbit
+        try:
+            x0 = start["x"].copy()
+            x0[0] = a
+            x, T, V = ref.periodic_orbit(rhs_at, x0, start["T"], start["V"], section=6, fixed=0)
+        except RuntimeError:
+            x0 = first["x"].copy()
+            x0[0] = a
+            x, T, V = ref.periodic_orbit(rhs_at, x0, first["T"], first["V"], section=6, fixed=0)
         start.update(x=x, T=T, V=V)
         return V
 
