@@ -233,11 +233,7 @@ def test_full_car_body_bounce_and_pitch_match_the_suspension_chain(cooperrider):
 def _wheel_loads_across(cooperrider, fade: float, ys: np.ndarray) -> np.ndarray:
     """Track-vertical force on each wheel of the truck's leading wheelset (N) held at each lateral
     displacement of ``ys`` (m) at its rigid-contact height and roll plus the static sink."""
-    import dataclasses
-
-    spec = cooperrider.truck(table_dy=1e-5)
-    spec = dataclasses.replace(spec, contact=dataclasses.replace(spec.contact, fade=fade))
-    m = assemble(spec, 50.0)
+    m = assemble(cooperrider.truck(table_dy=1e-5, fade=fade), 50.0)
     name = "truck leading wheelset"
     el, i, n = m.elements[name], m.index(f"{name}.x"), m.n_coordinates
     x = m.state_vector()

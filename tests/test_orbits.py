@@ -169,14 +169,15 @@ def test_lateral_truck_orbits_and_fold_match_an_independent_solver(cooperrider):
     def v_of(a):
         # from the last orbit found; where MINPACK stalls from there (a far probe of the bounded
         # search moved it: measured once, scaled residual 4.9e-6), again from the branch's own orbit
+        def solve(s0):
+            x0 = s0["x"].copy()
+            x0[0] = a
+            return ref.periodic_orbit(rhs_at, x0, s0["T"], s0["V"], section=6, fixed=0)
+
         try:
-            x0 = start["x"].copy()
-            x0[0] = a
-            x, T, V = ref.periodic_orbit(rhs_at, x0, start["T"], start["V"], section=6, fixed=0)
+            x, T, V = solve(start)
         except RuntimeError:
-            x0 = first["x"].copy()
-            x0[0] = a
-            x, T, V = ref.periodic_orbit(rhs_at, x0, first["T"], first["V"], section=6, fixed=0)
+            x, T, V = solve(first)
         start.update(x=x, T=T, V=V)
         return V
 

@@ -245,9 +245,7 @@ def test_dytsi_reading_of_the_rsgeo_penetration_column(cooperrider):
     for side in ("left", "right"):
         scale = rows[:, ix[f"{side}0_hz_pen"]] * rows[:, ix[f"{side}0_AB"]] ** (1 / 3)
         force = es * (t[f"{side}_penetration_rsgeo"] / scale) ** 1.5
-        # to 1e-5: the element takes its Hertz coefficients from a table (ellipse_columns), the scale
-        # was made with hertz_contact; they differ by 1e-6
-        assert np.allclose(force, t[f"{side}_normal_force_rsgeo"], rtol=1e-5)
+        assert np.allclose(force, t[f"{side}_normal_force_rsgeo"], rtol=1e-9)
     s = t["left_approach_scale"]
     root = (t.y > 8.5e-3) & (t.y < 9.5e-3)
     print(f"approach scale: tread {s[np.abs(t.y) < 8.5e-3].min():.2f}-{s[np.abs(t.y) < 8.5e-3].max():.2f}, "

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from .ellipse import ellipse_columns
-from .hertz import HertzCoefficients, effective_modulus, hertz_coefficients, hertz_contact, scale_coefficients
+from .hertz import HertzCoefficients, effective_modulus, hertz_coefficients, scale_coefficients
 from .table import ContactTable
 
 RSGEO_FIELDS = ("y", "normal_force", "delta", "a", "b", "a_w", "r", "c11", "c22", "c23", "z_contact",
@@ -226,8 +226,11 @@ def rsgeo_contact_table(rs: RsgeoTable, E: float = 2.1e11, nu: float = 0.27, r0:
                   "wheel_y": a_w - a_w[grid.size // 2], "a_rsgeo": a, "b_rsgeo": b,
                   "penetration_rsgeo": base[f"{side}_penetration"], "normal_force_rsgeo": N}
         if penetration == "column":
-            q_hertz = np.array([hertz_contact(p, q, n, E, nu).penetration for p, q, n in zip(A, B, N, strict=True)])
-            fields["approach_scale"] = base[f"{side}_penetration"] / q_hertz
+            # the approach the element's Hertz law gives at N (its coefficients, B raised as it does)
+            ell, _ = ellipse_columns(A, B, nu)
+            Bc = np.maximum(B, 0.02 * A)
+            hz = HertzCoefficients(ell["hz_m"], ell["hz_n"], ell["hz_pen"], float("nan"))
+            fields["approach_scale"] = base[f"{side}_penetration"] / scale_coefficients(hz, A, Bc, N, e_star)[2]
         for f, v in fields.items():
             cols.append(f"{side}_{f}")
             data.append(v)

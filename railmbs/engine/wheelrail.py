@@ -113,7 +113,7 @@ def _fade_inactive(slot: dict, y: np.ndarray, rate: float) -> None:
         return
     idx = np.flatnonzero(active)
     rows = np.flatnonzero(~active)
-    # nearest row with a point below and above each inactive row (-1 / n where there is none)
+    # nearest row with a point below and above each inactive row (-1 where there is none)
     k = np.searchsorted(idx, rows)
     below = np.where(k > 0, idx[np.maximum(k - 1, 0)], -1)
     above = np.where(k < idx.size, idx[np.minimum(k, idx.size - 1)], -1)
@@ -126,7 +126,6 @@ def _fade_inactive(slot: dict, y: np.ndarray, rate: float) -> None:
         if f != "gap":
             col[rows] = col[src]
     gap[rows] = new_gap
-
 
 
 def _match_cost(assign: list, ref: list) -> float:

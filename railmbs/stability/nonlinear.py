@@ -136,8 +136,9 @@ def _orbit(r: _Runner, v_start: float, orbit: OrbitOptions | None) -> None:
                           f"which leaves the shooting without a usable derivative: smooth it "
                           f"(ContactTable.smoothed, e.g. --param smoothing=1e-4 for the Cooperrider vehicles)")
     errors = [p.monodromy_error for b in found.branches for p in b.points]
-    if found.status != "converged" and errors and np.median(errors) > opt.shooting.monodromy_tol:
-        r.res.message += (f". The orbits' monodromy matrices are inaccurate (median error {np.median(errors):.2g} "
+    median_error = float(np.median(errors)) if errors else 0.0
+    if found.status != "converged" and median_error > opt.shooting.monodromy_tol:
+        r.res.message += (f". The orbits' monodromy matrices are inaccurate (median error {median_error:.2g} "
                           f"at the {opt.shooting.step:g} s step, tolerance {opt.shooting.monodromy_tol:g}): the "
                           f"fixed-step map does not resolve the contact's fastest changes; a smaller step "
                           f"(ShootingOptions.step, --orbit-step, e.g. half) usually lets the branch go on")
