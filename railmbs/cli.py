@@ -129,9 +129,21 @@ def _load(target: str, params: list[str]):
         _fail(str(exc))
 
 
+@app.command("vehicles")
+def vehicles() -> None:
+    """The built-in vehicle library, one line each (use the name as ``railmbs critical NAME``)."""
+    from .vehicle.loader import library
+
+    rows = library()
+    width = max(len(n) for n, _ in rows)
+    for name, doc in rows:
+        typer.echo(f"{name:<{width}}  {doc}")
+
+
 @app.command("critical")
 def critical(
-    target: str = typer.Argument(..., help="builder script FILE[:NAME], e.g. vehicles/cooperrider.py:truck"),
+    target: str = typer.Argument(..., help="a library vehicle FAMILY:NAME (`railmbs vehicles` lists them), e.g. "
+                                "cooperrider:truck, or a builder script FILE.py[:NAME]"),
     track: str = typer.Option("straight", help="'straight', a constant curve 'curve:R=1800,h=0.045' (R, h in m) "
                               "or a curve entry 'entry:R=1800,h=0.045,ST=500,TC=100,CC=500' (lengths in m)"),
     method: str = typer.Option("continuation", help="continuation, ramping, sweep or orbit (periodic orbits by "
@@ -174,16 +186,9 @@ def critical(
                                         "(PNG; stable solid, unstable dashed, folds and Hopf points marked)"),
 ) -> None:
     """Linear and nonlinear critical speed of a vehicle."""
-    from dataclasses import replace
-
     from .engine import assemble
-    from .stability import (
-        CriticalSpeedOptions,
-        ShootingOptions,
-        linear_critical_speed,
-        nonlinear_critical_speed,
-    )
-    from .stability.orbit import orbit_options_from
+    from .stability import CriticalSpeedOptions, ShootingOptions
+    from .stability.search import critical_speeds
 
     route = _route(track)
     if not 0 < v_min < v_max:
@@ -197,7 +202,7 @@ def critical(
                                    solver=solver, step=step, t_sustain=t_sustain, ramp_refine=ramp_refine,
                                    decay_threshold=decay_threshold, confirm_runs=confirm_runs, extended=extended,
                                    disturbance=disturbance)
-        shooting = ShootingOptions(step=orbit_step, workers=workers)
+        ShootingOptions(step=orbit_step, workers=workers)
     except ValueError as exc:
         _fail(str(exc))
     try:
@@ -207,28 +212,24 @@ def critical(
     if any(not v > 0 for v in speeds):
         _fail(f"--seed-speeds must be positive (m/s), got {seed_speeds!r}")
 
-    def orbit_options(v0: float, v_lin: float):
-        return replace(orbit_options_from(opt, v0, v_lin if hopf and v_lin == v_lin else None, v_max),
-                       shooting=shooting, seed_speeds=speeds)
-
     veh = _load(target, param)
     typer.echo(f"railmbs {__version__}: {veh.name} on {track}")
     try:
         model = assemble(veh, v_min, route=route)
     except RuntimeError as exc:
         _fail(f"no stationary state on {track} at {v_min} m/s: {exc}")
-    lin = linear_critical_speed(model, v_min, v_max, n=max(10, int((v_max - v_min) / 5) + 1), neutral=neutral)
+    bar, update = _progress_bar(method)
+    try:
+        lin, res = critical_speeds(model, method, v_max, opt, v_start=v_start, neutral=neutral, orbit_step=orbit_step,
+                                   hopf=hopf, seed_speeds=speeds, workers=workers, progress=update)
+    except ValueError as exc:
+        bar.close()
+        _fail(str(exc))
     typer.echo(f"linear: {lin.message}")
     if png is not None:
         from .plots import plot_root_locus
 
         plot_root_locus(lin, png, title=f"{veh.name}: root locus")
-    bar, update = _progress_bar(method)
-    orbit_opt = None
-    if method == "orbit" and (v_start is not None or lin.v_linear == lin.v_linear):
-        orbit_opt = orbit_options(v_start if v_start is not None else 1.05 * lin.v_linear, lin.v_linear)
-    res = nonlinear_critical_speed(model, method, v_start=v_start, v_linear=lin.v_linear, options=opt,
-                                   progress=update, orbit=orbit_opt)
     bar.close()
     if diagram is not None and method == "orbit":
         from .plots import plot_branches
@@ -275,7 +276,7 @@ def critical_summary(name: str, lin, res) -> str:
 
 @app.command("bifurcation")
 def bifurcation(
-    target: str = typer.Argument(..., help="builder script FILE[:NAME]"),
+    target: str = typer.Argument(..., help="a library vehicle FAMILY:NAME or a builder script FILE.py[:NAME]"),
     track: str = typer.Option("straight", help="'straight', a constant curve 'curve:R=1800,h=0.045' (R, h in m) "
                               "or a curve entry 'entry:R=1800,h=0.045,ST=500,TC=100,CC=500' (lengths in m)"),
     v_min: float = typer.Option(20.0, "--v-min", help="lowest speed (m/s)"),
@@ -350,6 +351,54 @@ def bifurcation(
             fh.write("speed_m_s,amplitude_m\n")
             for v, a in zip(d.periodic_speeds, d.periodic_amplitudes, strict=True):
                 fh.write(f"{v:.6g},{a:.6g}\n")
+
+
+@app.command("study")
+def study(
+    spec: Path = typer.Argument(..., help="study spec (TOML; see railmbs.study.spec)"),
+    out: Path | None = typer.Option(None, "--out", help="directory of the study's points and table "
+                                    "(default: the spec's name beside the spec file)"),
+    workers: int = typer.Option(1, "--workers", help="parallel points (joblib processes, or dask workers)"),
+    scheduler: str | None = typer.Option(None, "--scheduler", help="address of a dask scheduler, e.g. "
+                                         "tcp://host:8786 (runs the points on that cluster)"),
+    executor: str = typer.Option("local", "--executor", help="local (joblib), dask (a LocalCluster of --workers "
+                                 "processes, or --scheduler) or serial"),
+) -> None:
+    """Critical speeds over a grid of vehicles x tracks x methods x parameters; resumable (a restart
+    computes only the missing points)."""
+    from tqdm import tqdm
+
+    from .study import StudyError, load_study, run_study
+
+    try:
+        sp = load_study(spec)
+    except StudyError as exc:
+        _fail(str(exc))
+    if workers < 1:
+        _fail(f"--workers must be at least 1, got {workers}")
+    if executor not in ("local", "dask", "serial"):
+        _fail(f"--executor must be local, dask or serial, got {executor!r}")
+    if scheduler:
+        executor = "dask"
+    target = out if out is not None else spec.parent / spec.stem
+    n = len(sp.points())
+    typer.echo(f"railmbs {__version__}: study {sp.name!r}, {n} point(s), results in {target}")
+    bar = tqdm(total=n, unit="point", desc=sp.name)
+
+    def update(done, running, failed, total):
+        bar.n = done
+        bar.set_postfix_str(f"running {running}, failed {failed}")
+        bar.refresh()
+
+    try:
+        res = run_study(sp, target, executor=executor, workers=workers, scheduler=scheduler, progress=update)
+    finally:
+        bar.close()
+    typer.echo(f"computed {res.computed} point(s), reused {res.reused} stored, {len(res.failed)} failed")
+    cols = ["vehicle"] + [c for c in res.table.columns if c.startswith("param.")] + [
+        "track", "method", "v_linear_m_s", "v_nonlinear_m_s", "status"]
+    typer.echo(res.table[cols].to_string(index=False, float_format=lambda v: f"{v:.2f}"))
+    typer.echo(f"table written to {res.csv} and {res.parquet}")
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -1,4 +1,5 @@
-"""Loading vehicles from builder scripts: ``FILE:NAME`` picks a named vehicle, ``FILE`` the first.
+"""Loading vehicles from builder scripts: ``FILE:NAME`` picks a named vehicle, ``FILE`` the first;
+``FAMILY:NAME`` (no ``.py``) a vehicle of the built-in library ``railmbs.vehicles``.
 
 A builder script defines ``VEHICLES = {"name": function, ...}``, each function returning a
 :class:`~railmbs.vehicle.specs.VehicleSpec` and accepting keyword parameters.
@@ -6,8 +7,10 @@ A builder script defines ``VEHICLES = {"name": function, ...}``, each function r
 
 from __future__ import annotations
 
+import importlib
 import importlib.util
 import inspect
+import pkgutil
 from pathlib import Path
 
 from .specs import SpecError, VehicleSpec
@@ -24,6 +27,36 @@ def load_script(path: str | Path):
     if not isinstance(getattr(mod, "VEHICLES", None), dict) or not mod.VEHICLES:
         raise SpecError(f"builder script {str(p)!r} defines no VEHICLES dictionary of name -> builder function")
     return mod
+
+
+def library_families() -> list[str]:
+    """Names of the builder scripts of the built-in library (``railmbs.vehicles``)."""
+    import railmbs.vehicles as lib
+
+    return sorted(m.name for m in pkgutil.iter_modules(lib.__path__) if not m.name.startswith("_"))
+
+
+def library() -> list[tuple[str, str]]:
+    """Every built-in vehicle as (``family:name``, first line of its builder's docstring)."""
+    out = []
+    for fam in library_families():
+        mod = importlib.import_module(f"railmbs.vehicles.{fam}")
+        for name, fn in getattr(mod, "VEHICLES", {}).items():
+            para = " ".join((inspect.getdoc(fn) or "").split("\n\n")[0].split())
+            first = para.split(". ")[0].rstrip(".")
+            out.append((f"{fam}:{name}", first if len(first) <= 110 else first[:107] + "..."))
+    return out
+
+
+def _module(path: str):
+    """The module of a target's script part: a file, or a family of the built-in library."""
+    if path.endswith(".py") or Path(path).is_file() or "/" in path or "\\" in path:
+        return load_script(path)
+    families = library_families()
+    if path not in families:
+        raise SpecError(f"{path!r} is neither a builder script (FILE.py) nor a family of the vehicle library "
+                        f"({', '.join(families)}; `railmbs vehicles` lists them)")
+    return importlib.import_module(f"railmbs.vehicles.{path}")
 
 
 def parse_params(items: list[str]) -> dict:
@@ -45,9 +78,12 @@ def parse_params(items: list[str]) -> dict:
 
 
 def load_vehicle(target: str, **params) -> VehicleSpec:
-    """The vehicle ``FILE:NAME`` (or the first vehicle of ``FILE``), built with ``params``."""
-    path, _, name = target.partition(":") if not Path(target).is_file() else (target, "", "")
-    mod = load_script(path)
+    """The vehicle ``FILE:NAME`` (or the first vehicle of ``FILE``) or the library's ``FAMILY:NAME``,
+    built with ``params``."""
+    path, _, name = target.rpartition(":") if not Path(target).is_file() else (target, "", "")
+    if not path:  # no colon: a file or a family alone
+        path, name = name, ""
+    mod = _module(path)
     if not name:
         name = next(iter(mod.VEHICLES))
     if name not in mod.VEHICLES:

@@ -1,0 +1,46 @@
+"""One complete critical-speed search of an assembled model: the eigenvalue scan for the linear
+critical speed, then the nonlinear one by the chosen method (what ``railmbs critical`` and every
+study point run)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+from ..engine.model import Model
+from .linear import LinearStabilityResult, linear_critical_speed
+from .nonlinear import nonlinear_critical_speed
+from .orbit import orbit_options_from
+from .runs import CriticalSpeedOptions, CriticalSpeedResult
+from .shooting import ShootingOptions
+
+
+def critical_speeds(model: Model, method: str = "continuation", v_max: float = 160.0,
+                    options: CriticalSpeedOptions | None = None, v_start: float | None = None,
+                    neutral: float = 1e-5, orbit_step: float = 2.5e-4, hopf: bool = True, seed_speeds: tuple = (),
+                    workers: int = 1, progress=None) -> tuple[LinearStabilityResult, CriticalSpeedResult]:
+    """Linear critical speed by eigenvalues on [``options.v_min``, ``v_max``] (m/s; a speed every
+    5 m/s, at least 10), then v_n by ``method`` from ``v_start`` (m/s; default 1.05 times the linear
+    critical speed). ``neutral`` (1/s): see :func:`linear_critical_speed`; ``orbit_step`` (s),
+    ``hopf`` (switch onto the branch at the Hopf point), ``seed_speeds`` (m/s) and ``workers``: the
+    orbit method's options. Without a start speed (no Hopf point below ``v_max`` and no ``v_start``)
+    the nonlinear result is ``not_found`` with that reason."""
+    opt = options or CriticalSpeedOptions()
+    if not v_max > opt.v_min:
+        raise ValueError(f"v_max = {v_max} m/s must exceed v_min = {opt.v_min} m/s")
+    lin = linear_critical_speed(model, opt.v_min, v_max, n=max(10, int((v_max - opt.v_min) / 5) + 1),
+                                neutral=neutral)
+    v_lin = lin.v_linear
+    if v_start is None and not math.isfinite(v_lin):
+        res = CriticalSpeedResult(float("nan"), v_lin, method, opt.resolution, status="not_found",
+                                  message=f"no linear critical speed in [{opt.v_min:g}, {v_max:g}] m/s to start "
+                                          f"above ({lin.message}); give v_start")
+        return lin, res
+    orbit_opt = None
+    if method == "orbit":
+        v0 = v_start if v_start is not None else 1.05 * v_lin
+        orbit_opt = replace(orbit_options_from(opt, v0, v_lin if hopf and math.isfinite(v_lin) else None, v_max),
+                            shooting=ShootingOptions(step=orbit_step, workers=workers), seed_speeds=tuple(seed_speeds))
+    res = nonlinear_critical_speed(model, method, v_start=v_start, v_linear=v_lin, options=opt, progress=progress,
+                                   orbit=orbit_opt)
+    return lin, res

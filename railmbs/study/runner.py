@@ -1,0 +1,200 @@
+"""Running a study: every point is one critical-speed search; finished points are stored at once
+(:class:`~railmbs.study.store.PointStore`) and a restarted study computes only the missing ones.
+
+Executors: ``"serial"`` (this process), ``"local"`` (joblib worker processes on this machine),
+``"dask"`` (a ``dask.distributed`` cluster: a new ``LocalCluster`` of ``workers`` processes, or the
+scheduler at ``scheduler``), or a ``dask.distributed.Client`` passed in. The worker computes the
+point and returns its row; this process stores it, so dask workers need no shared disk.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import platform
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+
+from .. import __version__
+from .spec import EXTRA_OPTIONS, StudyPoint, StudySpec, spec_dict
+from .store import PointStore
+
+#: columns of a study table, in order (units in the names; the grid parameters follow as param.NAME)
+COLUMNS = ("key", "vehicle", "target", "params", "track", "R_m", "h_m", "method", "v_linear_m_s",
+           "v_nonlinear_m_s", "status", "message", "linear_status", "hunting_frequency_hz", "runs", "simulated_s",
+           "wall_s", "options", "railmbs", "exudyn", "host")
+#: columns that differ between two computations of the same point (timing, machine)
+VOLATILE = ("wall_s", "host")
+
+
+def compute_point(point: StudyPoint) -> dict:
+    """One study point: build the vehicle, assemble it on the track, search the linear and nonlinear
+    critical speeds. Never raises: a failure is a row with status ``failed`` and the error."""
+    import exudyn
+
+    from ..engine import assemble
+    from ..stability.runs import CriticalSpeedOptions
+    from ..stability.search import critical_speeds
+    from ..track import parse_track
+    from ..vehicle.loader import load_vehicle
+
+    row = point.describe()
+    row.update({"v_linear_m_s": math.nan, "v_nonlinear_m_s": math.nan, "status": "failed", "message": "",
+                "linear_status": "", "hunting_frequency_hz": math.nan, "runs": 0, "simulated_s": 0.0,
+                "railmbs": __version__, "exudyn": exudyn.config.Version(), "host": platform.node()})
+    wall = time.perf_counter()
+    stage = "building the vehicle"
+    try:
+        vehicle = load_vehicle(point.vehicle.target, **point.builder_params)
+        opts = dict(point.options)
+        extra = {k: opts.pop(k, d) for k, d in EXTRA_OPTIONS.items()}
+        crit = CriticalSpeedOptions(**opts)
+        stage = f"assembling on {point.track}"
+        model = assemble(vehicle, crit.v_min, route=parse_track(point.track))
+        stage = "searching"
+        lin, res = critical_speeds(model, point.method, extra["v_max"], crit, v_start=extra["v_start"],
+                                   neutral=extra["neutral"], orbit_step=extra["orbit_step"], hopf=extra["hopf"])
+        f = next((h.frequency for h in lin.hopf if h.direction > 0), math.nan)
+        runs = res.run.get("orbit_runs", len(res.speeds)) if point.method == "orbit" else len(res.speeds)
+        row.update({"v_linear_m_s": float(lin.v_linear), "v_nonlinear_m_s": float(res.v_nonlinear),
+                    "status": res.status, "message": res.message, "linear_status": lin.status,
+                    "hunting_frequency_hz": float(f), "runs": int(runs),
+                    "simulated_s": float(res.run.get("simulated_s", 0.0))})
+    except Exception as exc:  # noqa: BLE001 - a failed point is a row, never the end of the study
+        row["message"] = f"{stage}: {type(exc).__name__}: {exc}"
+    row["wall_s"] = time.perf_counter() - wall
+    return row
+
+
+@dataclass
+class StudyResult:
+    """A study's table (one row per point, :data:`COLUMNS` then ``param.NAME`` per builder
+    parameter) and what this call did: ``computed`` and ``reused`` point counts, ``failed`` (keys)."""
+
+    table: pd.DataFrame
+    computed: int = 0
+    reused: int = 0
+    failed: list = field(default_factory=list)
+    csv: Path | None = None
+    parquet: Path | None = None
+
+
+def _serial(points: list[StudyPoint]) -> Iterator[dict]:
+    for p in points:
+        yield compute_point(p)
+
+
+def _joblib(points: list[StudyPoint], workers: int) -> Iterator[dict]:
+    from joblib import Parallel, delayed
+
+    yield from Parallel(n_jobs=workers, return_as="generator_unordered")(delayed(compute_point)(p) for p in points)
+
+
+def _dask(points: list[StudyPoint], client) -> Iterator[dict]:
+    from distributed import as_completed
+
+    futures = [client.submit(compute_point, p, key=f"railmbs-point-{p.key}", pure=False) for p in points]
+    for fut in as_completed(futures):
+        try:
+            yield fut.result()
+        except Exception as exc:  # noqa: BLE001 - e.g. a worker lost: the point is a failed row
+            p = points[futures.index(fut)]
+            row = p.describe()
+            row.update({"status": "failed", "message": f"dask: {type(exc).__name__}: {exc}",
+                        "railmbs": __version__})
+            yield row
+
+
+def _executor(executor, workers: int, scheduler: str | None):
+    """(iterator factory, cleanup, parallel slots) of an executor choice."""
+    if executor == "serial" or (executor == "local" and workers == 1):
+        return _serial, lambda: None, 1
+    if executor == "local":
+        return (lambda pts: _joblib(pts, workers)), lambda: None, workers
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:  # pragma: no cover - dask is an optional dependency
+        raise ValueError("executor='dask' needs dask.distributed: pip install 'railmbs[dask]'") from None
+    if isinstance(executor, Client):
+        return (lambda pts: _dask(pts, executor)), lambda: None, max(1, sum(executor.nthreads().values()))
+    if executor != "dask":
+        raise ValueError(f"executor must be 'serial', 'local', 'dask' or a dask.distributed.Client, got {executor!r}")
+    if scheduler:
+        client = Client(scheduler)
+        return (lambda pts: _dask(pts, client)), client.close, max(1, sum(client.nthreads().values()))
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+    client = Client(cluster)
+
+    def close():
+        client.close()
+        cluster.close()
+
+    return (lambda pts: _dask(pts, client)), close, workers
+
+
+def study_table(spec: StudySpec, store: PointStore) -> pd.DataFrame:
+    """The table of the spec's points that are stored, in the spec's order."""
+    rows = []
+    for p in spec.points():
+        if p.key in store:
+            row = store.get(p.key)
+            for k, v in p.builder_params.items():
+                row[f"param.{k}"] = v
+            rows.append(row)
+    df = pd.DataFrame(rows)
+    cols = [c for c in COLUMNS if c in df.columns] + sorted(c for c in df.columns if c not in COLUMNS)
+    return df[cols] if len(df) else pd.DataFrame(columns=list(COLUMNS))
+
+
+def run_study(spec: StudySpec, out: str | Path, executor="local", workers: int = 1, scheduler: str | None = None,
+              progress: Callable[[int, int, int, int], None] | None = None) -> StudyResult:
+    """Compute every point of ``spec`` not yet stored under ``out`` (a directory), then write the
+    table as ``out/<name>.csv`` and ``out/<name>.parquet``.
+
+    ``progress(done, running, failed, total)`` is called at the start and after each point.
+    Interrupting loses only the running points; calling again with the same spec computes only
+    what is missing (points are keyed by vehicle, parameters, track, method, options and version).
+    """
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers}")
+    out = Path(out)
+    store = PointStore(out)
+    (out / "study.json").write_text(json.dumps(spec_dict(spec), indent=1, default=str))
+    points, seen = [], set()
+    for p in spec.points():
+        if p.key not in seen:
+            seen.add(p.key)
+            points.append(p)
+    todo = [p for p in points if p.key not in store]
+    total, reused = len(points), len(points) - len(todo)
+    failed = [p.key for p in points if p.key in store and store.get(p.key)["status"] == "failed"]
+    done = reused
+    run, close, slots = _executor(executor, workers, scheduler)
+    if progress:
+        progress(done, min(slots, len(todo)), len(failed), total)
+    computed = 0
+    try:
+        for row in run(todo) if todo else ():
+            store.put(row)
+            computed += 1
+            done += 1
+            if row["status"] == "failed":
+                failed.append(row["key"])
+            if progress:
+                progress(done, min(slots, total - done), len(failed), total)
+    finally:
+        close()
+    table = study_table(spec, store)
+    csv, parquet = out / f"{_slug(spec.name)}.csv", out / f"{_slug(spec.name)}.parquet"
+    table.to_csv(csv, index=False)
+    table.to_parquet(parquet, index=False)
+    return StudyResult(table, computed, reused, failed, csv, parquet)
+
+
+def _slug(name: str) -> str:
+    s = "".join(c if c.isalnum() or c in "-_" else "_" for c in name.strip())
+    return s or "study"

@@ -1,0 +1,218 @@
+"""What a study computes: vehicles x tracks x methods x parameter values, expanded into points.
+
+A :class:`StudySpec` is plain data (frozen); :func:`load_study` reads one from TOML::
+
+    [study]
+    name = "five classes"
+    methods = ["continuation"]            # continuation, ramping, sweep, orbit
+    tracks = ["straight", "curve:R=600,h=0.15"]   # as `railmbs critical --track`
+    # or: five_objects = true             # straight + the eight radii of the five-objects study
+
+    [options]                             # CriticalSpeedOptions fields (SI) and v_max, v_start,
+    t_run = 4.0                           # neutral, orbit_step, hopf
+    v_min = 10.0
+
+    [[vehicles]]
+    target = "cooperrider:truck"          # library name or FILE.py:NAME
+    label = "Cooperrider truck"
+    params = { normal = "kinematic" }     # fixed builder parameters
+
+    [grid]                                # builder parameters varied over every vehicle
+    mu = [0.15, 0.3]                      # (cartesian product)
+
+Every point carries a key: a hash of vehicle, parameters, track, method, options and the railmbs
+version, under which its result is stored (:mod:`railmbs.study.store`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import tomllib
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+
+from .. import __version__
+from ..stability.nonlinear import METHODS
+from ..stability.runs import CriticalSpeedOptions
+from ..track.route import H_MAX, RouteError, balance_speed, balance_superelevation, parse_track
+
+#: radii (m) of the five-objects study (../shared/references/critical_speeds.md §3)
+FIVE_OBJECTS_RADII = (300.0, 600.0, 900.0, 1200.0, 2000.0, 4000.0, 6000.0, 10000.0)
+#: options of a point besides the CriticalSpeedOptions fields, with their defaults
+EXTRA_OPTIONS = {"v_max": 160.0, "v_start": None, "neutral": 1e-5, "orbit_step": 2.5e-4, "hopf": True}
+
+
+class StudyError(ValueError):
+    """Invalid study input; the message names the entry and its unit."""
+
+
+def five_objects_superelevation(radius: float, reference_radius: float = 600.0, h_max: float = H_MAX) -> float:
+    """Superelevation (m) of the five-objects study in a curve of ``radius`` (m): equilibrium at the
+    speed for which the ``reference_radius`` curve (600 m) needs the cap ``h_max`` (0.150 m), i.e.
+    one balance speed of 24.3 m/s for every curve (gives h = 45 mm at R = 2000 m, as published),
+    capped at ``h_max``."""
+    v_ref = balance_speed(reference_radius, h_max)
+    return balance_superelevation(radius, v_ref, h_max=h_max)
+
+
+def five_objects_tracks(radii=FIVE_OBJECTS_RADII) -> tuple[str, ...]:
+    """Track strings of the five-objects study: the constant curves of ``radii`` (m) with
+    :func:`five_objects_superelevation`, then straight track."""
+    return tuple(f"curve:R={r:g},h={five_objects_superelevation(r):.5f}" for r in radii) + ("straight",)
+
+
+def track_geometry(track: str) -> tuple[float, float]:
+    """(R, h) of a track string: radius in m (inf on straight track) and superelevation in m."""
+    route = parse_track(track)
+    if route.is_straight:
+        return math.inf, 0.0
+    items = dict(p.split("=", 1) for p in track.partition(":")[2].split(",") if "=" in p)
+    return float(items["R"]), float(items.get("h", 0.0))
+
+
+@dataclass(frozen=True)
+class VehicleCase:
+    """A vehicle of a study: ``target`` (library ``FAMILY:NAME`` or ``FILE.py:NAME``), a ``label``
+    for tables, and fixed builder ``params`` (units as in the builder's docstring)."""
+
+    target: str
+    label: str = ""
+    params: tuple = ()
+
+    def __post_init__(self) -> None:
+        if not self.target:
+            raise StudyError("a study vehicle needs a target (FAMILY:NAME or FILE.py:NAME)")
+        object.__setattr__(self, "params", tuple(sorted(dict(self.params).items())))
+        if not self.label:
+            object.__setattr__(self, "label", self.target)
+
+
+@dataclass(frozen=True)
+class StudyPoint:
+    """One search: a vehicle with its builder parameters on one track by one method.
+
+    ``options``: sorted (name, value) pairs of :class:`CriticalSpeedOptions` fields (SI) and the
+    extra options ``v_max`` (m/s, top of the eigenvalue scan), ``v_start`` (m/s, None: 1.05 times
+    the linear critical speed), ``neutral`` (1/s), ``orbit_step`` (s), ``hopf``."""
+
+    vehicle: VehicleCase
+    params: tuple
+    track: str
+    method: str
+    options: tuple
+
+    @property
+    def builder_params(self) -> dict:
+        return {**dict(self.vehicle.params), **dict(self.params)}
+
+    @property
+    def key(self) -> str:
+        """Hash of vehicle, parameters, track, method, options and railmbs version (hex, 16 chars)."""
+        blob = json.dumps({"target": self.vehicle.target, "params": sorted(self.builder_params.items()),
+                           "track": self.track, "method": self.method, "options": list(self.options),
+                           "railmbs": __version__}, sort_keys=True, default=str)
+        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+    def describe(self) -> dict:
+        """The point's identifying columns (parameters as JSON too)."""
+        R, h = track_geometry(self.track)
+        return {"key": self.key, "vehicle": self.vehicle.label, "target": self.vehicle.target,
+                "params": json.dumps(self.builder_params, sort_keys=True), "track": self.track, "R_m": R, "h_m": h,
+                "method": self.method, "options": json.dumps(dict(self.options), sort_keys=True)}
+
+
+@dataclass(frozen=True)
+class StudySpec:
+    """A grid of searches. ``vehicles``: :class:`VehicleCase` s; ``tracks``: track strings (see
+    :func:`railmbs.track.parse_track`); ``methods``; ``grid``: builder parameter -> values, varied
+    over every vehicle (cartesian product); ``options``: see :class:`StudyPoint`."""
+
+    vehicles: tuple
+    tracks: tuple
+    methods: tuple = ("continuation",)
+    grid: tuple = ()
+    options: tuple = ()
+    name: str = "study"
+    defaults: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if not self.vehicles:
+            raise StudyError("a study needs at least one vehicle")
+        if not self.tracks:
+            raise StudyError("a study needs at least one track")
+        for t in self.tracks:
+            try:
+                parse_track(t)
+            except RouteError as exc:
+                raise StudyError(f"study track {t!r}: {exc}") from None
+        bad = [m for m in self.methods if m not in METHODS]
+        if bad or not self.methods:
+            raise StudyError(f"study methods must be among {METHODS}, got {list(self.methods)}")
+        grid = tuple((k, tuple(v)) for k, v in dict(self.grid).items())
+        for k, v in grid:
+            if not v:
+                raise StudyError(f"grid parameter {k!r} has no values")
+        object.__setattr__(self, "grid", grid)
+        opts = dict(self.options)
+        known = {f.name for f in fields(CriticalSpeedOptions)} | set(EXTRA_OPTIONS)
+        unknown = sorted(set(opts) - known)
+        if unknown:
+            raise StudyError(f"unknown study option(s) {unknown}; options are {sorted(known)}")
+        try:
+            crit = CriticalSpeedOptions(**{k: v for k, v in opts.items() if k not in EXTRA_OPTIONS})
+        except (TypeError, ValueError) as exc:
+            raise StudyError(f"study options: {exc}") from None
+        v_max = opts.get("v_max", EXTRA_OPTIONS["v_max"])
+        if not v_max > crit.v_min:
+            raise StudyError(f"option v_max = {v_max} m/s must exceed v_min = {crit.v_min} m/s")
+        object.__setattr__(self, "options", tuple(sorted(opts.items())))
+
+    def points(self) -> list[StudyPoint]:
+        """Every point of the grid, in a fixed order (vehicle, grid values, track, method)."""
+        names = [k for k, _ in self.grid]
+        combos = list(itertools.product(*[v for _, v in self.grid])) or [()]
+        return [StudyPoint(veh, tuple(zip(names, combo, strict=True)), track, method, self.options)
+                for veh in self.vehicles for combo in combos for track in self.tracks for method in self.methods]
+
+
+def study_from_dict(data: dict) -> StudySpec:
+    """A :class:`StudySpec` from the TOML layout of the module docstring."""
+    head = dict(data.get("study", {}))
+    tracks = list(head.pop("tracks", []))
+    if head.pop("five_objects", False):
+        tracks += [t for t in five_objects_tracks() if t not in tracks]
+    vehicles = []
+    for i, v in enumerate(data.get("vehicles", [])):
+        extra = set(v) - {"target", "label", "params"}
+        if extra:
+            raise StudyError(f"vehicles[{i}]: unknown entries {sorted(extra)} (target, label, params)")
+        vehicles.append(VehicleCase(v.get("target", ""), v.get("label", ""), tuple(dict(v.get("params", {})).items())))
+    methods = head.pop("methods", ["continuation"])
+    name = head.pop("name", "study")
+    if head:
+        raise StudyError(f"[study]: unknown entries {sorted(head)} (name, methods, tracks, five_objects)")
+    grid = {k: (v if isinstance(v, list) else [v]) for k, v in data.get("grid", {}).items()}
+    return StudySpec(tuple(vehicles), tuple(tracks), tuple(methods), tuple(grid.items()),
+                     tuple(data.get("options", {}).items()), name)
+
+
+def load_study(path: str | Path) -> StudySpec:
+    """Read a study spec from a TOML file."""
+    p = Path(path)
+    if not p.is_file():
+        raise StudyError(f"study spec {str(p)!r} does not exist")
+    try:
+        data = tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise StudyError(f"study spec {str(p)!r} is not valid TOML: {exc}") from None
+    return study_from_dict(data)
+
+
+def spec_dict(spec: StudySpec) -> dict:
+    """The spec as plain data (for the study's record)."""
+    d = asdict(spec)
+    d.pop("defaults", None)
+    return d

@@ -1,0 +1,194 @@
+"""The study runner: spec parsing, keys, resumability (a killed study restarted), failed points as
+rows, the joblib and dask executors (a real LocalCluster), and the vehicle library names."""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from railmbs.study import (
+    VOLATILE,
+    PointStore,
+    StudyError,
+    StudySpec,
+    VehicleCase,
+    five_objects_superelevation,
+    five_objects_tracks,
+    load_study,
+    run_study,
+    study_from_dict,
+)
+from railmbs.track import balance_speed
+
+# cheap points: the flanged Wickens wheelset, 2 s runs (about 1.5 s a point)
+OPTIONS = {"t_run": 2.0, "resolution": 0.5, "v_min": 20.0, "v_max": 80.0}
+FLANGED = "cooperrider:wickens_a_flanged"
+
+
+def flange_spec(clearances=(0.008, 0.009, 0.010, 0.011), name="flange") -> StudySpec:
+    return study_from_dict({"study": {"name": name, "tracks": ["straight"]}, "options": OPTIONS,
+                            "vehicles": [{"target": FLANGED, "label": "Wickens A flanged"}],
+                            "grid": {"clearance": list(clearances)}})
+
+
+SPEC_TOML = """
+[study]
+name = "flange"
+methods = ["continuation"]
+tracks = ["straight"]
+
+[options]
+t_run = 2.0
+resolution = 0.5
+v_min = 20.0
+v_max = 80.0
+
+[[vehicles]]
+target = "cooperrider:wickens_a_flanged"
+label = "Wickens A flanged"
+
+[grid]
+clearance = [0.008, 0.009, 0.010, 0.011, 0.012, 0.013]
+"""
+
+
+def comparable(df: pd.DataFrame) -> pd.DataFrame:
+    return df.drop(columns=[c for c in VOLATILE if c in df.columns]).reset_index(drop=True)
+
+
+def test_five_objects_tracks_follow_the_published_superelevation_rule():
+    # one balance speed, for which the 600 m curve needs the 150 mm cap; 45 mm at 2000 m as published
+    assert five_objects_superelevation(600.0) == pytest.approx(0.150, abs=1e-9)
+    assert five_objects_superelevation(2000.0) == pytest.approx(0.045, abs=5e-4)  # published in whole mm
+    assert five_objects_superelevation(300.0) == pytest.approx(0.150, abs=1e-12)  # capped
+    assert balance_speed(600.0, 0.150) == pytest.approx(24.322, abs=1e-3)  # sqrt(9.81 600 tan(asin(0.1)))
+    tracks = five_objects_tracks()
+    assert len(tracks) == 9 and tracks[-1] == "straight"
+    spec = study_from_dict({"study": {"five_objects": True}, "vehicles": [{"target": FLANGED}]})
+    assert spec.tracks == tracks
+    assert [p.describe()["R_m"] for p in spec.points()][:2] == [300.0, 600.0]
+    assert math.isinf(spec.points()[-1].describe()["R_m"])
+
+
+def test_spec_errors_name_the_entry_and_unit(tmp_path):
+    veh = [{"target": FLANGED}]
+    with pytest.raises(StudyError, match="unknown study option.*t_runn"):
+        study_from_dict({"study": {"tracks": ["straight"]}, "options": {"t_runn": 2}, "vehicles": veh})
+    with pytest.raises(StudyError, match="methods must be among"):
+        study_from_dict({"study": {"tracks": ["straight"], "methods": ["shooting"]}, "vehicles": veh})
+    with pytest.raises(StudyError, match="track 'curve:R=-5'"):
+        study_from_dict({"study": {"tracks": ["curve:R=-5"]}, "vehicles": veh})
+    with pytest.raises(StudyError, match=r"t_run must be positive \(s\)"):
+        study_from_dict({"study": {"tracks": ["straight"]}, "options": {"t_run": -1.0}, "vehicles": veh})
+    with pytest.raises(StudyError, match="v_max = 10.0 m/s must exceed v_min"):
+        study_from_dict({"study": {"tracks": ["straight"]}, "options": {"v_max": 10.0, "v_min": 20.0},
+                         "vehicles": veh})
+    with pytest.raises(StudyError, match="at least one vehicle"):
+        study_from_dict({"study": {"tracks": ["straight"]}})
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[study\n")
+    with pytest.raises(StudyError, match="not valid TOML"):
+        load_study(bad)
+
+
+def test_keys_identify_vehicle_parameters_track_method_and_options():
+    a = flange_spec().points()
+    b = flange_spec().points()
+    assert [p.key for p in a] == [p.key for p in b]
+    assert len({p.key for p in a}) == 4
+    other = study_from_dict({"study": {"tracks": ["straight"]}, "options": {**OPTIONS, "t_run": 3.0},
+                             "vehicles": [{"target": FLANGED}], "grid": {"clearance": [0.008]}}).points()[0]
+    assert other.key != a[0].key
+    labelled = StudySpec((VehicleCase(FLANGED, "another label", ()),), ("straight",), grid=(("clearance", (0.008,)),),
+                         options=tuple(OPTIONS.items())).points()[0]
+    assert labelled.key == a[0].key  # the label is not part of what is computed
+
+
+def test_a_study_reuses_stored_points_and_a_failed_point_is_a_row(tmp_path):
+    # clearance -1 mm is invalid input: that point fails with the builder's message, the others run
+    spec = flange_spec((0.009, -0.001))
+    res = run_study(spec, tmp_path, executor="serial")
+    assert res.computed == 2 and res.reused == 0
+    t = res.table
+    assert list(t["param.clearance"]) == [0.009, -0.001]
+    ok, bad = t.iloc[0], t.iloc[1]
+    assert ok["status"] == "converged" and 44.0 < ok["v_nonlinear_m_s"] < 46.3
+    assert ok["v_linear_m_s"] == pytest.approx(46.271, abs=0.01)
+    assert ok["runs"] > 3 and ok["simulated_s"] >= 2.0 * ok["runs"]
+    assert bad["status"] == "failed" and "clearance" in bad["message"] and "(m)" in bad["message"]
+    assert res.failed == [bad["key"]]
+    assert pd.read_csv(res.csv).shape == t.shape
+    pq = pd.read_parquet(res.parquet)
+    assert comparable(pq).equals(comparable(t))
+    again = run_study(spec, tmp_path, executor="serial")
+    assert again.computed == 0 and again.reused == 2
+    assert comparable(again.table).equals(comparable(t))
+
+
+def test_a_killed_study_restarts_with_only_the_missing_points(tmp_path):
+    spec_file = tmp_path / "flange.toml"
+    spec_file.write_text(SPEC_TOML)
+    out = tmp_path / "interrupted"
+    cmd = [sys.executable, "-m", "railmbs", "study", str(spec_file), "--out", str(out), "--executor", "serial"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
+    store = PointStore(out)
+    deadline = time.time() + 300
+    while len(store.keys()) < 2 and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    first = {k: store.path(k).stat().st_mtime_ns for k in store.keys()}
+    assert 2 <= len(first) < 6, f"kill came too late or too early: {len(first)} points stored"
+    assert all(len(k) == 16 and not k.startswith(".") for k in first)  # a temporary file is never a point
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert f"computed {6 - len(first)} point(s), reused {len(first)} stored" in done.stdout
+    # the points stored before the kill were not recomputed
+    assert all(store.path(k).stat().st_mtime_ns == t for k, t in first.items())
+    resumed = pd.read_parquet(out / "flange.parquet")
+    whole = run_study(load_study(spec_file), tmp_path / "whole", executor="serial").table
+    assert len(resumed) == 6
+    assert comparable(resumed).equals(comparable(whole))
+
+
+def test_dask_local_cluster_and_joblib_give_the_serial_table(tmp_path):
+    from distributed import Client, LocalCluster
+
+    spec = flange_spec()
+    serial = run_study(spec, tmp_path / "serial", executor="serial").table
+    local = run_study(spec, tmp_path / "joblib", executor="local", workers=2)
+    assert local.computed == 4
+    assert comparable(local.table).equals(comparable(serial))
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        seen = []
+        res = run_study(spec, tmp_path / "dask", executor=client, progress=lambda *a: seen.append(a))
+        pids = client.run(os.getpid)
+    assert len(pids) == 2 and os.getpid() not in pids.values()
+    assert res.computed == 4 and seen[-1] == (4, 0, 0, 4)
+    assert comparable(res.table).equals(comparable(serial))
+    assert set(res.table["host"]) == set(serial["host"])
+
+
+def test_library_vehicles_resolve_by_name_and_list(tmp_path):
+    from railmbs.vehicle import SpecError
+    from railmbs.vehicle.loader import library, load_vehicle
+
+    names = dict(library())
+    assert "cooperrider:truck" in names and "cooperrider:car" in names
+    assert "Cooperrider truck" in names["cooperrider:truck"]
+    assert load_vehicle("cooperrider:wickens_a").name == "Wickens case A"
+    by_path = load_vehicle(str(Path(__file__).parents[1] / "vehicles" / "cooperrider.py") + ":wickens_a")
+    assert by_path.name == "Wickens case A"
+    with pytest.raises(SpecError, match="neither a builder script.*cooperrider"):
+        load_vehicle("cooperider:truck")
+    with pytest.raises(SpecError, match="has no vehicle 'trucks'"):
+        load_vehicle("cooperrider:trucks")
