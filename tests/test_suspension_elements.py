@@ -9,8 +9,10 @@ from railmbs.vehicle import (
     ConicalContact,
     DryFrictionDamper,
     LinearCreep,
+    LoadProportionalFriction,
     SpecError,
     SpringDamper,
+    TabulatedStop,
     Wheelset,
     YawDamper,
     restrained_wheelset,
@@ -136,3 +138,48 @@ def test_maxwell_yaw_damper_follows_the_ideal_series_spring_damper():
     osc = ev[np.argmin(np.abs(ev - osc_ref))]
     print(f"oscillator eigenvalue {osc:.4f} vs ideal {osc_ref:.4f}")
     assert abs(osc - osc_ref) < 0.01 * abs(osc_ref)
+
+
+# the lateral bump stop of Manchester vehicle 1 (../shared/vehicles/manchester_vehicle1.md)
+MANCHESTER_STOP = ((0.025, 0.030, 0.035, 0.040, 0.045, 0.050, 0.055, 0.060, 0.065),
+                   (0.0, 600.0, 1760.0, 3730.0, 6870.0, 11580.0, 17170.0, 29200.0, 230000.0))
+
+
+def test_tabulated_stop_follows_its_curve_in_the_engine():
+    d, f = MANCHESTER_STOP
+    stop = TabulatedStop("stop", "ground", "ws", (0, 0, 0.46), axis="y", deflections=d, forces=f)
+    m, free = _model(stop), _model()
+    for y, expected in ((0.02, 0.0), (0.0325, -1180.0), (-0.0475, 9225.0), (0.065, -230000.0),
+                        (0.066, -230000.0 - (230000.0 - 29200.0) / 0.005 * 0.001)):
+        got = _lateral_force(m, y) - _lateral_force(free, y)
+        assert got == pytest.approx(expected, rel=1e-8, abs=1e-6), y
+    with pytest.raises(SpecError, match=r"deflections must increase strictly \(m\)"):
+        TabulatedStop("s", "ground", "ws", (0, 0, 0), "y", (0.03, 0.02), (0.0, 1.0))
+    with pytest.raises(SpecError, match=r"forces must start at 0 and not decrease \(N\)"):
+        TabulatedStop("s", "ground", "ws", (0, 0, 0), "y", (0.02, 0.03), (0.0, -1.0))
+    with pytest.raises(SpecError, match="same length"):
+        TabulatedStop("s", "ground", "ws", (0, 0, 0), "y", (0.02, 0.03), (0.0,))
+
+
+def test_load_proportional_friction_follows_the_spring_load():
+    """Lenoir-type friction between a wheelset and a frame above it: the lateral friction force on
+    the frame is coefficient x (preload - k_z dz), against the relative lateral velocity."""
+    from railmbs.vehicle import BogieFrame, VehicleSpec
+
+    ws = Wheelset("ws", 1000.0, (500.0, 100.0, 500.0), (0, 0, 0.46), free=("y", "yaw"), r0=0.46)
+    fr = BogieFrame("frame", 1600.0, (800.0, 800.0, 800.0), (0.0, 0.0, 0.7), free=("y", "z"))
+    fric = LoadProportionalFriction("lenoir", "ws", "frame", (0.0, 0.8, 0.6), axis="y", coefficient=0.1,
+                                    preload=40_000.0, vertical_stiffness=1.0e6)
+    base = restrained_wheelset(ws, ConicalContact(0.1, 0.75), LinearCreep(1e7, 1e7))
+    m = assemble(VehicleSpec("lenoir", (ws, fr), (fric,), base.contact, base.creep), 30.0)
+    iy, iz = m.index("frame.y"), m.index("frame.z")
+    for dz, vy in ((0.0, 0.1), (-0.01, 0.1), (0.01, -0.05), (0.05, 0.1)):
+        x = m.state_vector()
+        x[iz] = dz
+        x[m.n_coordinates + iy] = vy
+        got = accelerations(m, x)[iy] * 1600.0
+        expected = -np.tanh(vy / 1e-3) * 0.1 * max(0.0, 40_000.0 - 1.0e6 * dz)
+        assert got == pytest.approx(expected, rel=1e-9, abs=1e-6), (dz, vy)
+    assert fric.normal_force(0.05) == 0.0  # the spring has lifted off: no friction
+    with pytest.raises(SpecError, match=r"lenoir.coefficient must not be negative \(-\)"):
+        LoadProportionalFriction("lenoir", "ws", "frame", (0, 0, 0), "y", -0.1, 1.0, 1.0)

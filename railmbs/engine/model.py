@@ -22,7 +22,6 @@ from dataclasses import dataclass, field
 import exudyn as exu
 import numpy as np
 from exudyn.itemInterface import (
-    CartesianSpringDamper,
     CoordinateConstraint,
     LoadForceVector,
     LoadMassProportional,
@@ -42,7 +41,8 @@ from exudyn.itemInterface import (
 )
 
 from ..track.route import Route
-from ..vehicle.specs import COORDINATES, GROUND, BumpStop, DryFrictionDamper, VehicleSpec, Wheelset
+from ..vehicle.specs import COORDINATES, VehicleSpec, Wheelset
+from .elements import Assembly, add_element
 from .maxwell import add_maxwell_damper
 from .trackframe import TrackSampler, frame_loads
 from .wheelrail import SpeedProgram, WheelRailElement
@@ -131,21 +131,6 @@ class Model:
         return x
 
 
-def _axial_user_function(element):
-    """CartesianSpringDamper user function for a one-axis nonlinear element (bump stop, friction)."""
-    axis = "xyz".index(element.axis)
-    d0 = element.point_b[axis] - element.point_a[axis]
-    force = element.force
-
-    def uf(mbs, t, itemNumber, displacement, velocity, *args):
-        f = [0.0, 0.0, 0.0]
-        # the connector applies minus the returned value to marker 1 (body_b)
-        f[axis] = -force(displacement[axis] - d0, velocity[axis])
-        return f
-
-    return uf
-
-
 def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool = True, route: Route | None = None,
              position: float = 0.0) -> Model:
     """Build the Exudyn model of ``vehicle`` at initial speed ``speed`` (m/s) on ``route`` (default:
@@ -209,43 +194,9 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
                 mbs.AddObject(CoordinateConstraint(markerNumbers=[gmarker, m]))
                 held.append(node_coordinate(b.name, c))
 
-    def position_marker(body: str, point):
-        if body == GROUND:
-            return mbs.AddMarker(MarkerBodyPosition(bodyNumber=ground, localPosition=list(point)))
-        off = np.asarray(point) - np.asarray(vehicle.body(body).position)
-        return mbs.AddMarker(MarkerBodyPosition(bodyNumber=bodies[body], localPosition=list(off)))
-
-    def rigid_marker(body: str, point=None):
-        if body == GROUND:
-            return mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground, localPosition=list(point)))
-        return mbs.AddMarker(MarkerBodyRigid(bodyNumber=bodies[body], localPosition=[0.0, 0.0, 0.0]))
-
+    asm = Assembly(mbs, vehicle, ground, bodies)
     for s in vehicle.all_suspensions():
-        if isinstance(s, BumpStop | DryFrictionDamper):
-            mbs.AddObject(CartesianSpringDamper(markerNumbers=[position_marker(s.body_a, s.point_a),
-                                                               position_marker(s.body_b, s.point_b)],
-                                                springForceUserFunction=_axial_user_function(s)))
-            continue
-        k, c = np.asarray(s.stiffness), np.asarray(s.damping)
-        if k.any() or c.any() or np.any(s.preload):
-            # CartesianSpringDamper: force on marker 1 = -k (p1 - p0 - offset); zero at the nominal
-            # distance d0 = point_b - point_a, plus the preload on body_b
-            d0 = np.asarray(s.point_b) - np.asarray(s.point_a)
-            offset = [d0[i] + (s.preload[i] / k[i] if k[i] > 0 else 0.0) for i in range(3)]
-            if any(s.preload[i] and not k[i] for i in range(3)):
-                raise ValueError(f"{s.name}: a preload needs a stiffness in the same direction")
-            mbs.AddObject(CartesianSpringDamper(markerNumbers=[position_marker(s.body_a, s.point_a),
-                                                               position_marker(s.body_b, s.point_b)],
-                                                stiffness=list(k), damping=list(c), offset=offset))
-        kr, cr = np.asarray(s.rot_stiffness), np.asarray(s.rot_damping)
-        if kr.any() or cr.any():
-            K = np.zeros((6, 6))
-            D = np.zeros((6, 6))
-            K[3:, 3:] = np.diag(kr)
-            D[3:, 3:] = np.diag(cr)
-            pa = vehicle.body(s.body_b).position if s.body_a == GROUND else None
-            mbs.AddObject(RigidBodySpringDamper(markerNumbers=[rigid_marker(s.body_a, pa), rigid_marker(s.body_b)],
-                                                stiffness=K.tolist(), damping=D.tolist()))
+        add_element(asm, s)
     elements = {}
     flexible = route.flexible if route is not None else None
     if flexible is not None and flexible.vertical and vehicle.normal != "elastic":

@@ -11,10 +11,12 @@ from .specs import (
     CreepLawSpec,
     DryFrictionDamper,
     LinearCreep,
+    LoadProportionalFriction,
     RigidBodySpec,
     SpecError,
     SpringDamper,
     TableContact,
+    TabulatedStop,
     VehicleSpec,
     Wheelset,
     YawDamper,
@@ -22,7 +24,7 @@ from .specs import (
 
 __all__ = [
     "COORDINATES", "GROUND", "BogieFrame", "BumpStop", "CarBody", "ConicalContact", "CreepLawSpec",
-    "DryFrictionDamper", "LinearCreep", "RigidBodySpec", "SpecError", "SpringDamper", "TableContact", "VehicleSpec",
-    "Wheelset", "YawDamper", "four_axle_car", "primary_suspension", "restrained_wheelset", "two_axle_bogie",
-    "two_axle_car",
+    "DryFrictionDamper", "LinearCreep", "LoadProportionalFriction", "RigidBodySpec", "SpecError", "SpringDamper",
+    "TableContact", "TabulatedStop", "VehicleSpec", "Wheelset", "YawDamper", "four_axle_car", "primary_suspension",
+    "restrained_wheelset", "two_axle_bogie", "two_axle_car",
 ]

@@ -273,6 +273,88 @@ class DryFrictionDamper:
 
 
 @dataclass(frozen=True)
+class TabulatedStop:
+    """A symmetric stop along one vehicle ``axis`` with a tabulated force curve: force magnitude
+    ``forces`` (N, non-decreasing, from 0) at relative displacements ``deflections`` (m, increasing,
+    from >= 0), linearly interpolated, zero below the first deflection, continued with the last
+    slope beyond the last; it opposes the displacement (e.g. a rubber lateral bump stop)."""
+
+    name: str
+    body_a: str
+    body_b: str
+    point_a: tuple[float, float, float]
+    axis: str
+    deflections: tuple
+    forces: tuple
+    point_b: tuple[float, float, float] | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "axis", "xyz"[_axis(self.name, self.axis)])
+        d = np.asarray(self.deflections, float)
+        f = np.asarray(self.forces, float)
+        _finite(f"{self.name}.deflections", d, "m", nonneg=True)
+        _finite(f"{self.name}.forces", f, "N", nonneg=True)
+        if d.ndim != 1 or d.size < 2 or d.shape != f.shape:
+            raise SpecError(f"{self.name}: deflections (m) and forces (N) need the same length, at least 2")
+        if np.any(np.diff(d) <= 0):
+            raise SpecError(f"{self.name}.deflections must increase strictly (m), got {self.deflections}")
+        if np.any(np.diff(f) < 0) or f[0] != 0.0:
+            raise SpecError(f"{self.name}.forces must start at 0 and not decrease (N), got {self.forces}")
+        object.__setattr__(self, "deflections", tuple(float(x) for x in d))
+        object.__setattr__(self, "forces", tuple(float(x) for x in f))
+        _set_points(self)
+
+    def force(self, d: float, v: float) -> float:
+        """Force on ``body_b`` (N) along the axis for relative displacement d (m)."""
+        a = abs(d)
+        xs, fs = self.deflections, self.forces
+        if a <= xs[0]:
+            return 0.0
+        if a >= xs[-1]:
+            mag = fs[-1] + (fs[-1] - fs[-2]) / (xs[-1] - xs[-2]) * (a - xs[-1])
+        else:
+            mag = float(np.interp(a, xs, fs))
+        return -mag if d > 0 else mag
+
+
+@dataclass(frozen=True)
+class LoadProportionalFriction:
+    """Friction along ``axis`` whose normal force is the vertical load of a spring set (Lenoir-type
+    damper of freight bogies): magnitude ``coefficient`` * N with N = max(0, ``preload`` -
+    ``vertical_stiffness`` * dz) (N), dz (m) the vertical displacement of ``body_b`` (above, e.g. the
+    frame) relative to ``body_a`` (e.g. the wheelset), opposing the relative velocity along ``axis``;
+    the sign change at zero velocity is smoothed by tanh(v / ``v_reg``) (``v_reg`` in m/s).
+    ``coefficient`` (-) is the friction force per unit spring load."""
+
+    name: str
+    body_a: str
+    body_b: str
+    point_a: tuple[float, float, float]
+    axis: str
+    coefficient: float
+    preload: float
+    vertical_stiffness: float
+    v_reg: float = 1e-3
+    point_b: tuple[float, float, float] | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "axis", "xyz"[_axis(self.name, self.axis)])
+        _finite(f"{self.name}.coefficient", self.coefficient, "-", nonneg=True)
+        _finite(f"{self.name}.preload", self.preload, "N", nonneg=True)
+        _finite(f"{self.name}.vertical_stiffness", self.vertical_stiffness, "N/m", nonneg=True)
+        _finite(f"{self.name}.v_reg", self.v_reg, "m/s", positive=True)
+        _set_points(self)
+
+    def normal_force(self, dz: float) -> float:
+        """The spring load (N) at vertical relative displacement dz (m)."""
+        return max(0.0, self.preload - self.vertical_stiffness * dz)
+
+    def force(self, dz: float, v: float) -> float:
+        """Force on ``body_b`` (N) along the axis at vertical displacement dz (m) and velocity v (m/s)."""
+        return -math.tanh(v / self.v_reg) * self.coefficient * self.normal_force(dz)
+
+
+@dataclass(frozen=True)
 class ConicalContact:
     """Conical wheels on knife-edge rails: r = r0 -+ conicity * y (left/right), contact points at
     +-l0, contact angle 0 (no gravitational stiffness). For closed-form checks.
