@@ -156,7 +156,7 @@ def test_tabulated_stop_follows_its_curve_in_the_engine():
     with pytest.raises(SpecError, match=r"deflections must increase strictly \(m\)"):
         TabulatedStop("s", "ground", "ws", (0, 0, 0), "y", (0.03, 0.02), (0.0, 1.0))
     with pytest.raises(SpecError, match=r"forces must start at 0 and not decrease \(N\)"):
-        TabulatedStop("s", "ground", "ws", (0, 0, 0), "y", (0.02, 0.03), (0.0, -1.0))
+        TabulatedStop("s", "ground", "ws", (0, 0, 0), "y", (0.02, 0.03, 0.04), (0.0, 2.0, 1.0))
     with pytest.raises(SpecError, match="same length"):
         TabulatedStop("s", "ground", "ws", (0, 0, 0), "y", (0.02, 0.03), (0.0,))
 
