@@ -81,8 +81,9 @@ def linear_critical_speed(model: Model, v_min: float = 5.0, v_max: float = 150.0
     when the steady motion is already unstable at v_min.
 
     ``state_at(V)`` may give the steady state to linearise at (default: the model's equilibrium on
-    straight track; where the track under the vehicle is curved, the stationary curving state at
-    each speed, solved by :func:`~railmbs.engine.steady_state` from the previous speed's state).
+    straight track; where the track under the vehicle is curved, or where the wheelsets have steady
+    spin rates, which scale with the speed (elastic two-point contact), the steady state at each
+    speed, solved by :func:`~railmbs.engine.steady_state` from the previous speed's state).
     """
     if not (0 < v_min < v_max):
         raise ValueError(f"speed range must satisfy 0 < v_min < v_max (m/s), got {v_min}, {v_max}")
@@ -91,7 +92,10 @@ def linear_critical_speed(model: Model, v_min: float = 5.0, v_max: float = 150.0
     if not neutral >= 0:
         raise ValueError(f"neutral must be zero or positive (1/s), got {neutral}")
 
-    if state_at is None and model.track_is_curved():
+    spinning = model.equilibrium_velocity is not None and bool(np.any(model.equilibrium_velocity))
+    if state_at is None and (model.track_is_curved() or spinning):
+        # curves: the stationary curving state; straight track with steady spin rates (a wheel on two
+        # points of different radius): they scale with the speed, so the state is solved at each one
         warm = {"x": None}
 
         def state_at(V):

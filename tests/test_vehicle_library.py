@@ -1,0 +1,117 @@
+"""The vehicle library beyond the Cooperrider family: static wheel loads against the weight shares,
+suspension eigenfrequencies against hand calculations from the springs and masses of the data
+sheets (../shared/vehicles/), and the builders' input checks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from railmbs.engine import assemble, linearise, simulate
+from railmbs.vehicle.loader import library, load_vehicle
+
+G = 9.81
+
+
+@pytest.fixture(scope="module")
+def manchester_bogie():
+    return assemble(load_vehicle("manchester:bogie"), 30.0)
+
+
+@pytest.fixture(scope="module")
+def manchester_car():
+    return assemble(load_vehicle("manchester:car"), 30.0)
+
+
+def vertical_wheel_loads(model) -> np.ndarray:
+    """Vertical contact forces (N) of every wheel at the model's steady state."""
+    tr = simulate(model, 0.005, model.state_vector(), speed=30.0, solver="implicit", max_step=2.5e-4,
+                  output_step=0.005)
+    return np.array([[c["vertical_left"][0], c["vertical_right"][0]] for c in tr.contact.values()])
+
+
+def mode_frequency(model, coordinate: str, f_max: float = 30.0) -> float:
+    """Natural frequency |lambda| / 2 pi (Hz) of the mode with the largest share of its kinetic
+    energy (diagonal of the mass matrix times squared amplitude) in ``coordinate``, at 5 m/s."""
+    lm = linearise(model, speed=5.0)
+    n = lm.M.shape[0]
+    j = lm.state_names.index(coordinate)
+    best, f_best = -1.0, float("nan")
+    for k, lam in enumerate(lm.eigenvalues):
+        if lam.imag <= 0 or abs(lam) / (2 * np.pi) > f_max:
+            continue
+        energy = np.diag(lm.M) * np.abs(lm.modes[:n, k]) ** 2
+        share = energy[j] / energy.sum()
+        if share > best:
+            best, f_best = share, abs(lam) / (2 * np.pi)
+    assert best > 0.5, f"no mode dominated by {coordinate} (best share {best:.2f})"
+    return f_best
+
+
+def test_library_lists_the_manchester_vehicles():
+    names = dict(library())
+    assert "manchester:bogie" in names and "manchester:car" in names
+    assert "Manchester" in names["manchester:car"]
+
+
+def test_manchester_car_wheel_loads_equal_the_sheets_weight_share(manchester_car):
+    # sheet: total mass 32 000 + 2 x 2 615 + 4 x 1 813 = 44 482 kg, static wheel load 54 546 N
+    assert manchester_car.vehicle.total_mass == pytest.approx(44_482.0)
+    q = vertical_wheel_loads(manchester_car)
+    assert q.shape == (4, 2)
+    assert np.allclose(q, 44_482.0 * G / 8, rtol=0, atol=1.0), q
+
+
+def test_manchester_bogie_wheel_loads_carry_frame_wheelsets_and_the_held_body(manchester_bogie):
+    """The held body pushes through the two secondary springs: their preload 78 480 N each, less
+    k_z (430 kN/m) times the frame's settlement on the Hertz contacts (the springs lengthen)."""
+    m = manchester_bogie
+    q = vertical_wheel_loads(m)
+    dz = m.equilibrium[m.index("bogie frame.z")]
+    assert -5e-4 < dz < 0  # the frame settles by a fraction of a millimetre
+    expected = (2615.0 + 2 * 1813.0) * G + 2 * (32_000.0 * G / 4 + 430_000.0 * dz)
+    assert q.sum() == pytest.approx(expected, rel=1e-9)
+    assert np.allclose(q, q.mean(), rtol=1e-9)
+
+
+def test_manchester_bogie_frame_bounce_and_pitch_match_hand_calculations(manchester_bogie):
+    """Frame bounce: 4 primary k_z (1.22 MN/m) and 2 secondary k_z (430 kN/m) on 2 615 kg.
+    Frame pitch: primary k_z at +-1.28 m, primary k_x (31.39 MN/m) 0.14 m below the frame CoM
+    (springs at the axle, 0.46 m; frame at 0.6 m), secondary k_x (160 kN/m) 0.2275 m above it, on
+    I_y = 1 476 kg m^2. The contact compliance (Hertz, ~1e9 N/m) and damping shift both by < 0.5 %."""
+    f_bounce = np.sqrt((4 * 1.22e6 + 2 * 430e3) / 2615.0) / (2 * np.pi)
+    k_pitch = 4 * 1.22e6 * 1.28**2 + 4 * 31.391e6 * 0.14**2 + 2 * 160e3 * 0.2275**2
+    f_pitch = np.sqrt(k_pitch / 1476.0) / (2 * np.pi)
+    assert f_bounce == pytest.approx(7.457, abs=1e-3) and f_pitch == pytest.approx(13.406, abs=1e-3)
+    assert mode_frequency(manchester_bogie, "bogie frame.z") == pytest.approx(f_bounce, rel=5e-3)
+    assert mode_frequency(manchester_bogie, "bogie frame.pitch") == pytest.approx(f_pitch, rel=5e-3)
+
+
+def test_manchester_car_body_bounce_and_pitch_match_hand_calculations(manchester_car):
+    """Two-mass hand calculations: the body (32 000 kg; I_y 1.97e6 kg m^2) on 4 secondary springs
+    (430 kN/m) to the frames (2 x 2 615 kg), the frames on 8 primary springs (1.22 MN/m); for pitch
+    the frames bounce in antiphase, bogie pivots at +-9.5 m, plus the secondary k_x (160 kN/m) 0.9725 m
+    below the body CoM. Left out: the frames' own pitch, the contact compliance (< 1 %)."""
+    ks, kp = 2 * 430e3, 4 * 1.22e6  # per bogie
+    bounce = np.linalg.eigvals(np.linalg.solve(np.diag([32_000.0, 2 * 2615.0]),
+                                               np.array([[2 * ks, -2 * ks], [-2 * ks, 2 * ks + 2 * kp]])))
+    k_theta = 2 * ks * 9.5**2 + 4 * 160e3 * 0.9725**2
+    pitch = np.linalg.eigvals(np.linalg.solve(np.diag([1.97e6, 2 * 2615.0]),
+                                              np.array([[k_theta, -2 * ks * 9.5], [-2 * ks * 9.5, 2 * ks + 2 * kp]])))
+    f_bounce, f_pitch = (np.sqrt(np.min(ev.real)) / (2 * np.pi) for ev in (bounce, pitch))
+    assert f_bounce == pytest.approx(1.0739, abs=1e-4) and f_pitch == pytest.approx(1.3020, abs=1e-4)
+    assert mode_frequency(manchester_car, "car body.z") == pytest.approx(f_bounce, rel=1e-2)
+    assert mode_frequency(manchester_car, "car body.pitch") == pytest.approx(f_pitch, rel=1e-2)
+
+
+def test_manchester_builders_take_the_sheets_alternatives_and_check_units():
+    alt = load_vehicle("manchester:bogie", half_wheelbase=1.25, secondary_cx=25_000.0,
+                       secondary_upper_height=1.14, secondary_lower_height=0.525)
+    xs = sorted(w.position[0] for w in alt.wheelsets)
+    assert xs == [-1.25, 1.25]
+    sec = next(s for s in alt.suspensions if s.name == "bogie secondary left")
+    assert sec.damping[0] == 25_000.0 and sec.point_a[2] == 1.14 and sec.point_b[2] == 0.525
+    with pytest.raises(ValueError, match=r"half_wheelbase must be positive \(m\)"):
+        load_vehicle("manchester:car", half_wheelbase=-1.28)
+    with pytest.raises(ValueError, match=r"secondary_cx must be zero or positive \(N s/m\)"):
+        load_vehicle("manchester:car", secondary_cx=-1.0)
