@@ -24,8 +24,9 @@ def manchester_car():
 
 
 def vertical_wheel_loads(model) -> np.ndarray:
-    """Vertical contact forces (N) of every wheel at the model's steady state."""
-    tr = simulate(model, 0.005, model.state_vector(), speed=30.0, solver="implicit", max_step=2.5e-4,
+    """Vertical contact forces (N) of every wheel at the model's steady state (at its assembly speed:
+    the steady spin rates belong to it)."""
+    tr = simulate(model, 0.005, model.state_vector(), speed=model.speed.v0, solver="implicit", max_step=2.5e-4,
                   output_step=0.005)
     return np.array([[c["vertical_left"][0], c["vertical_right"][0]] for c in tr.contact.values()])
 
@@ -115,3 +116,66 @@ def test_manchester_builders_take_the_sheets_alternatives_and_check_units():
         load_vehicle("manchester:car", half_wheelbase=-1.28)
     with pytest.raises(ValueError, match=r"secondary_cx must be zero or positive \(N s/m\)"):
         load_vehicle("manchester:car", secondary_cx=-1.0)
+
+
+@pytest.fixture(scope="module")
+def wagon_laden():
+    return assemble(load_vehicle("freight:two_axle_wagon"), 20.0)
+
+
+def test_library_lists_the_freight_vehicles():
+    names = dict(library())
+    assert {"freight:y25_bogie", "freight:two_axle_wagon"} <= set(names)
+
+
+@pytest.mark.parametrize("laden, axle_load", [(True, 22_500.0), (False, 6_000.0)])
+def test_two_axle_wagon_wheel_loads_equal_half_the_axle_load(laden, axle_load):
+    m = assemble(load_vehicle("freight:two_axle_wagon", laden=laden), 20.0)
+    assert m.vehicle.total_mass == pytest.approx(2 * axle_load)
+    q = vertical_wheel_loads(m)
+    assert np.allclose(q, axle_load * G / 2, rtol=0, atol=1.0), q
+
+
+def test_y25_wheel_loads_carry_the_axle_load_less_the_primary_settlement():
+    """The frame sits on the held body, so the wheelsets' settlement on the Hertz contacts lengthens
+    the primary springs (k_z 2 280 kN/m laden per axle box): wheel load = axle load / 2 + k_z dz."""
+    m = assemble(load_vehicle("freight:y25_bogie"), 20.0)
+    q = vertical_wheel_loads(m)
+    for i, ws in enumerate(m.vehicle.wheelsets):
+        dz = m.equilibrium[m.index(f"{ws.name}.z")]
+        assert -5e-4 < dz < 0
+        assert q[i] == pytest.approx(22_500.0 * G / 2 + 2_280e3 * dz, rel=1e-9)
+
+
+def test_two_axle_wagon_body_modes_match_hand_calculations():
+    """Without friction: bounce on 4 leaf springs (1.6 MN/m laden) in series with the Hertz contacts
+    (~1e9 N/m, < 0.2 %); pitch on the same springs at +-4.5 m plus the links' longitudinal stiffness
+    W / l (l = 0.1 m) 1.14 m below the body CoM (springs at the axle, 0.46 m; body CoM 1.6 m)."""
+    m = assemble(load_vehicle("freight:two_axle_wagon", leaf_friction=0.0, link_friction=0.0), 20.0)
+    body = m.vehicle.body("wagon body")
+    k_link = body.mass * G / 4 / 0.1
+    f_bounce = np.sqrt(4 * 1.6e6 / body.mass) / (2 * np.pi)
+    f_pitch = np.sqrt((4 * 1.6e6 * 4.5**2 + 4 * k_link * 1.14**2) / body.inertia[1]) / (2 * np.pi)
+    assert mode_frequency(m, "wagon body.z") == pytest.approx(f_bounce, rel=5e-3)
+    assert mode_frequency(m, "wagon body.pitch") == pytest.approx(f_pitch, rel=5e-3)
+
+
+def test_y25_yaw_lock_keeps_the_wheelsets_square_in_the_frame():
+    m = assemble(load_vehicle("freight:y25_bogie", lock_yaw=True, friction=False), 30.0)
+    free = assemble(load_vehicle("freight:y25_bogie", friction=False), 30.0)
+    rel = []
+    for model in (m, free):
+        x = model.state_vector()
+        for ws in model.vehicle.wheelsets:
+            x[model.index(f"{ws.name}.y")] += 3e-3
+        tr = simulate(model, 1.0, x, speed=30.0, solver="implicit", max_step=2.5e-4, output_step=0.005)
+        assert tr.status == "completed"
+        ws = model.vehicle.wheelsets[0].name
+        rel.append(float(np.max(np.abs(tr[f"{ws}.yaw"] - tr["y25 frame.yaw"]))))
+    # the penalty spring (1e9 N m/rad, 100 times the primary's 1e7 N m/rad) keeps the wheelsets square
+    # within 10 urad while the free ones turn by 0.3 mrad in the frame (measured ratio 1/47)
+    assert rel[0] < 1e-5 and rel[0] < 0.05 * rel[1], rel
+    with pytest.raises(ValueError, match=r"lenoir .* must be zero or positive \(-\)"):
+        load_vehicle("freight:y25_bogie", lenoir=-0.1)
+    with pytest.raises(ValueError, match=r"link_length must be positive \(m\)"):
+        load_vehicle("freight:two_axle_wagon", link_length=0.0)

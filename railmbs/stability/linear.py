@@ -107,8 +107,18 @@ def linear_critical_speed(model: Model, v_min: float = 5.0, v_max: float = 150.0
         st = state_at(V) if state_at is not None else None
         return linearise(model, state=st, speed=V)
 
-    speeds = np.linspace(v_min, v_max, n)
-    lms = [eig(V) for V in speeds]
+    speeds, lms, lost = [], [], ""
+    for V in np.linspace(v_min, v_max, n):
+        try:
+            lms.append(eig(V))
+        except RuntimeError as exc:  # no steady state (e.g. in a curve far above its balance speed)
+            lost = f"; no steady state at {V:.2f} m/s ({exc}), scan ended there"
+            break
+        speeds.append(V)
+    speeds, n = np.array(speeds), len(speeds)
+    if n < 2:
+        return LinearStabilityResult(speeds, [lm.eigenvalues for lm in lms], neutral=neutral,
+                                     message=f"no steady state to linearise at{lost[1:]}")
     evs = [lm.eigenvalues for lm in lms]
     g = np.array([_growth(e, neutral) for e in evs])
     res = LinearStabilityResult(speeds, evs, neutral=neutral)
@@ -130,9 +140,13 @@ def linear_critical_speed(model: Model, v_min: float = 5.0, v_max: float = 150.0
             # the frequency changes too much across the bracket to follow one mode (modes exchange
             # their roles): the largest real part changes sign by construction
             crossing = partial(_growth, neutral=neutral)
-        vh = _root(lambda V, c=crossing: c(eig(V).eigenvalues), speeds[i], speeds[i + 1],
-                   crossing(evs[i]), crossing(evs[i + 1]), tol)
-        lm = eig(vh + tol) if g[i] <= 0 else eig(vh - tol)
+        try:
+            vh = _root(lambda V, c=crossing: c(eig(V).eigenvalues), speeds[i], speeds[i + 1],
+                       crossing(evs[i]), crossing(evs[i + 1]), tol)
+            lm = eig(vh + tol) if g[i] <= 0 else eig(vh - tol)
+        except RuntimeError as exc:
+            lost += f"; crossing in [{speeds[i]:.2f}, {speeds[i + 1]:.2f}] m/s not located ({exc})"
+            continue
         ev = lm.eigenvalues
         k = int(np.argmax(np.where(_counted(ev, neutral), ev.real, -np.inf)))
         nq = len(model.free)
@@ -150,5 +164,6 @@ def linear_critical_speed(model: Model, v_min: float = 5.0, v_max: float = 150.0
         res.message = (f"unstable already at v_min = {v_min} m/s: a mode at {abs(e.imag) / (2 * np.pi):.2f} Hz "
                        f"grows at {e.real:.3g} 1/s (modes within +-{neutral:g} 1/s count as neutral)")
     else:
-        res.message = f"stable over {v_min}-{v_max} m/s"
+        res.message = f"stable over {v_min}-{float(speeds[-1])} m/s"
+    res.message += lost
     return res
