@@ -55,6 +55,26 @@ def test_linear_critical_speed_reports_when_none_in_range():
         linear_critical_speed(m, 50.0, 40.0)
 
 
+def test_linear_scan_ends_where_the_steady_state_is_lost():
+    """A speed without steady state (in a curve far above balance the stationary state is not found)
+    ends the scan with a message; the crossings found below it are kept."""
+    ws = Wheelset("ws", 1500, (800, 100, 800), (0, 0, 0.45), free=("y", "yaw"), r0=0.45)
+    m = assemble(restrained_wheelset(ws, ConicalContact(0.15, 0.75), LinearCreep(1e7, 1e7), ky=1e6, kpsi=1e6), 20.0)
+
+    def state_at(V, lost=60.0):
+        if V > lost:
+            raise RuntimeError(f"steady state not found at {V} m/s")
+        return m.state_vector()
+
+    res = linear_critical_speed(m, 10.0, 100.0, n=10, state_at=state_at)
+    assert res.speeds[-1] == 60.0 and res.v_linear == pytest.approx(46.271, abs=1e-3)
+    assert "no steady state at 70.00 m/s" in res.message and "scan ended there" in res.message
+    res = linear_critical_speed(m, 10.0, 100.0, n=10, state_at=lambda V: state_at(V, 40.0))
+    assert res.status == "not_found" and "stable over 10.0-40.0 m/s; no steady state at 50.00" in res.message
+    assert linear_critical_speed(m, 50.0, 100.0, n=6, state_at=lambda V: state_at(V, 40.0)).message.startswith(
+        "no steady state to linearise at")
+
+
 @pytest.fixture(scope="module")
 def s1002_wheelset(cooperrider):
     tab = cooperrider.contact_table(2e-5)

@@ -23,14 +23,23 @@ def critical_speeds(model: Model, method: str = "continuation", v_max: float = 1
     5 m/s, at least 10), then v_n by ``method`` from ``v_start`` (m/s; default 1.05 times the linear
     critical speed). ``neutral`` (1/s): see :func:`linear_critical_speed`; ``orbit_step`` (s),
     ``hopf`` (switch onto the branch at the Hopf point), ``seed_speeds`` (m/s) and ``workers``: the
-    orbit method's options. Without a start speed (no Hopf point below ``v_max`` and no ``v_start``)
-    the nonlinear result is ``not_found`` with that reason."""
+    orbit method's options. Where the scan found no steady state above some speed (a curve far above
+    its balance speed) and the linear critical speed lies above it or was not found, the search
+    starts at the highest speed with a steady state. Without a start speed (no Hopf point below
+    ``v_max`` and no ``v_start``) the nonlinear result is ``not_found`` with that reason."""
     opt = options or CriticalSpeedOptions()
     if not v_max > opt.v_min:
         raise ValueError(f"v_max = {v_max} m/s must exceed v_min = {opt.v_min} m/s")
     lin = linear_critical_speed(model, opt.v_min, v_max, n=max(10, int((v_max - opt.v_min) / 5) + 1),
                                 neutral=neutral)
     v_lin = lin.v_linear
+    note = ""
+    top = float(lin.speeds[-1]) if len(lin.speeds) else opt.v_min
+    ended = top < v_max - 1e-9  # no steady state above `top` (a curve far above its balance speed)
+    if v_start is None and ended and (not math.isfinite(v_lin) or 1.05 * v_lin > top):
+        # start where the steady state still exists: above it the vehicle runs in flange contact
+        v_start = top
+        note = f"; started at {top:.2f} m/s, the highest speed of the scan with a steady state"
     if v_start is None and not math.isfinite(v_lin):
         res = CriticalSpeedResult(float("nan"), v_lin, method, opt.resolution, status="not_found",
                                   message=f"no linear critical speed in [{opt.v_min:g}, {v_max:g}] m/s to start "
@@ -43,4 +52,5 @@ def critical_speeds(model: Model, method: str = "continuation", v_max: float = 1
                             shooting=ShootingOptions(step=orbit_step, workers=workers), seed_speeds=tuple(seed_speeds))
     res = nonlinear_critical_speed(model, method, v_start=v_start, v_linear=v_lin, options=opt, progress=progress,
                                    orbit=orbit_opt)
+    res.message += note
     return lin, res

@@ -1,0 +1,164 @@
+"""Nonlinear critical speed of five vehicle classes over straight track and curves of 300-10 000 m,
+after the five-objects study (../shared/references/critical_speeds.md §3).
+
+    python examples/five_classes.py [--quick] [--workers 2] [--out five_classes] [--scheduler ADDR]
+
+Runs the study with :func:`railmbs.study.run_study` (resumable: a rerun computes only missing
+points), writes ``five_classes.csv`` and ``five_classes.png`` (v_n against curve radius per class,
+log radius axis, straight track at the right end) and prints the table beside the published one,
+with the shape of each curve. The published models have other parameter sets (not available to
+us), so the comparison is one of shapes, not of numbers. ``--quick``: two tracks per class
+(R = 600 m and straight).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from railmbs.study import StudySpec, VehicleCase, five_objects_tracks, run_study
+
+#: our class, its vehicle, and the published object it is compared with
+CLASSES = (
+    ("passenger bogie (Cooperrider)", "cooperrider:truck", {}, "bogie of the MKIII passenger car (five objects)"),
+    ("passenger bogie (Manchester 1)", "manchester:bogie", {}, "bogie with averaged parameters (five objects)"),
+    ("freight bogie (Y25-type, laden)", "freight:y25_bogie", {}, "25TN freight bogie (five objects)"),
+    ("two-axle wagon, laden", "freight:two_axle_wagon", {"laden": True},
+     "HSFV1 2-axle freight car, laden (five objects)"),
+    ("two-axle wagon, tare", "freight:two_axle_wagon", {"laden": False},
+     "2-axle freight car, averaged, unladen (five objects)"),
+    ("four-axle car (Manchester 1)", "manchester:car", {}, "4-axle MKIII passenger car (five objects)"),
+)
+#: the published shapes of v_n(R) (critical_speeds.md §3)
+PUBLISHED_SHAPE = {
+    "bogie of the MKIII passenger car (five objects)": "rises with R",
+    "bogie with averaged parameters (five objects)": "falls with R",
+    "25TN freight bogie (five objects)": "flat",
+    "HSFV1 2-axle freight car, laden (five objects)": "rises with R",
+    "2-axle freight car, averaged, unladen (five objects)": "falls with R",
+    "4-axle MKIII passenger car (five objects)": "maximum near R = 2000 m",
+}
+#: options of every search: continuation from 1.05 times the linear speed, 4 s runs, 0.25 m/s
+OPTIONS = {"t_run": 4.0, "resolution": 0.25, "v_min": 10.0, "v_max": 160.0, "solver": "implicit",
+           "decay_threshold": 1e-5}
+PUBLISHED = Path(__file__).parents[1] / "tests" / "data" / "reference_vn" / "published.csv"
+FLAT = 1.0  # m/s: a curve whose v_n varies less than this is "flat"
+
+
+def study_spec(quick: bool = False) -> StudySpec:
+    tracks = ("curve:R=600,h=0.15000", "straight") if quick else five_objects_tracks()
+    vehicles = tuple(VehicleCase(target, label, tuple(params.items())) for label, target, params, _ in CLASSES)
+    return StudySpec(vehicles, tracks, ("continuation",), options=tuple(OPTIONS.items()), name="five_classes")
+
+
+def shape(radii: np.ndarray, v: np.ndarray) -> str:
+    """'rises with R', 'falls with R', 'flat' or 'maximum near R = ...' of v_n over radii (straight
+    track as inf, the largest radius)."""
+    ok = np.isfinite(v)
+    r, v = radii[ok], v[ok]
+    if len(v) < 2:
+        return "too few points"
+    order = np.argsort(r)
+    r, v = r[order], v[order]
+    if np.ptp(v) < FLAT:
+        return "flat"
+    k = int(np.argmax(v))
+    if 0 < k < len(v) - 1 and v[k] - max(v[0], v[-1]) >= FLAT:
+        return f"maximum near R = {r[k]:g} m"
+    return "rises with R" if v[-1] > v[0] else "falls with R"
+
+
+def comparison(table: pd.DataFrame) -> pd.DataFrame:
+    """One row per class: v_n per track (m/s; a status word where no v_n), the shape, and the
+    published object's shape and straight-track v_n."""
+    pub = pd.read_csv(PUBLISHED, comment="#")
+    rows = []
+    for label, _, _, obj in CLASSES:
+        t = table[table["vehicle"] == label]
+        if t.empty:
+            continue
+        row = {"class": label}
+        for _, p in t.sort_values("R_m").iterrows():
+            key = "ST" if math.isinf(p["R_m"]) else f"R={p['R_m']:g}"
+            row[key] = f"{p['v_nonlinear_m_s']:.1f}" if p["status"] == "converged" else p["status"]
+        v = np.where(t["status"] == "converged", t["v_nonlinear_m_s"], np.nan)
+        row["shape"] = shape(t["R_m"].to_numpy(float), v.astype(float))
+        row["published object"] = obj
+        row["published shape"] = PUBLISHED_SHAPE[obj]
+        st = pub[(pub["object"] == obj) & np.isinf(pub["R_m"])]["v_nonlinear_m_s"]
+        row["published ST"] = f"{st.iloc[0]:.1f}" if len(st) else "-"
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def plot(table: pd.DataFrame, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    finite = table["R_m"][np.isfinite(table["R_m"])]
+    r_st = 2.0 * (finite.max() if len(finite) else 10_000.0)  # straight track drawn right of the largest radius
+    fig, ax = plt.subplots(figsize=(8, 5))
+    for label, *_ in CLASSES:
+        t = table[(table["vehicle"] == label)].sort_values("R_m")
+        if t.empty:
+            continue
+        r = np.where(np.isinf(t["R_m"]), r_st, t["R_m"])
+        v = np.where(t["status"] == "converged", t["v_nonlinear_m_s"], np.nan)
+        ax.plot(r, v, "o-", label=label)
+        bad = t["status"] != "converged"
+        for rr, st in zip(r[bad.to_numpy()], t["status"][bad], strict=True):
+            ax.annotate(st, (rr, ax.get_ylim()[0]), fontsize=7, rotation=90)
+    ax.set_xscale("log")
+    ticks = sorted(set(finite)) + [r_st]
+    ax.set_xticks(ticks)
+    ax.set_xticklabels([f"{t:g}" for t in ticks[:-1]] + ["ST"], rotation=45)
+    ax.set_xlabel("curve radius R (m); ST = straight track")
+    ax.set_ylabel("nonlinear critical speed v_n (m/s)")
+    ax.set_title("v_n of five vehicle classes (railmbs; parameter sets differ from the published ones)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="two tracks per class (R = 600 m, straight)")
+    ap.add_argument("--workers", type=int, default=2, help="parallel points")
+    ap.add_argument("--executor", default="local", help="local (joblib), dask or serial")
+    ap.add_argument("--scheduler", default=None, help="dask scheduler address")
+    ap.add_argument("--out", type=Path, default=Path("five_classes"), help="output directory")
+    args = ap.parse_args(argv)
+    spec = study_spec(args.quick)
+    from tqdm import tqdm
+
+    bar = tqdm(total=len(spec.points()), unit="point")
+
+    def progress(done, running, failed, total):
+        bar.n = done
+        bar.set_postfix_str(f"running {running}, failed {failed}")
+        bar.refresh()
+
+    res = run_study(spec, args.out, executor="dask" if args.scheduler else args.executor, workers=args.workers,
+                    scheduler=args.scheduler, progress=progress)
+    bar.close()
+    csv, png = args.out / "five_classes.csv", args.out / "five_classes.png"
+    plot(res.table, png)
+    print(f"computed {res.computed}, reused {res.reused}; {res.csv} and {png} written")
+    print(f"wall time of the computed points: {res.table['wall_s'].sum():.0f} s (sum over points)")
+    with pd.option_context("display.width", 250, "display.max_columns", 30):
+        print(comparison(res.table).to_string(index=False))
+    print("Caveat: the published models (Zboinski & Golofit-Stawinska 2022) have other parameter sets, FASTSIM "
+          "creep, RSGEO geometry and flexible track; compare the shapes, not the numbers.")
+    assert csv == res.csv
+
+
+if __name__ == "__main__":
+    main()
