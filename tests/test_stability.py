@@ -75,6 +75,24 @@ def test_linear_scan_ends_where_the_steady_state_is_lost():
         "no steady state to linearise at")
 
 
+def test_continuation_repeats_a_derailed_start_lower(cooperrider):
+    """On a table cut at 6.5 mm the S1002 wheelset's limit cycle leaves it (numerical derailment)
+    from 90 m/s up; hunting at 80 m/s stays at 2.7 mm. A continuation started at 100 m/s reports
+    the derailed starts and continues from the first start that hunts."""
+    cr = cooperrider
+    ws = Wheelset("wheelset", cr.M_WS, cr.I_WS, (0.0, 0.0, cr.R0), free=("y", "yaw", "pitch"), r0=cr.R0)
+    veh = restrained_wheelset(ws, TableContact(cr.contact_table(2e-5, 0.0065), E=cr.E_STEEL, nu=cr.NU),
+                              CreepLawSpec("she", cr.G_PHYSICAL, cr.NU, cr.MU), ky=2 * cr.K1,
+                              kpsi=2 * cr.K2 * cr.S1**2, wheel_load=66602.3)
+    m = assemble(veh, 30.0)
+    opt = CriticalSpeedOptions(t_run=2.0, speed_step=10.0, resolution=1.0)
+    res = nonlinear_critical_speed(m, "continuation", v_start=100.0, options=opt)
+    assert res.states[:3] == ["derailed (start)", "derailed (start)", "hunting (start)"]
+    assert res.speeds[:3] == [100.0, 90.0, 80.0]
+    assert res.status == "converged" and 30.0 < res.v_nonlinear < 80.0
+    assert "the start run derailed at 100.00, 90.00 m/s and was repeated lower" in res.message
+
+
 @pytest.fixture(scope="module")
 def s1002_wheelset(cooperrider):
     tab = cooperrider.contact_table(2e-5)

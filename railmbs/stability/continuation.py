@@ -1,16 +1,20 @@
 """Continuation: a series of runs at decreasing speeds, each starting from the final state of the
 last; once the hunting dies out, bisection between the last hunting and the first decayed speed
-(always restarting from the hunting state) down to ``resolution``."""
+(always restarting from the hunting state) down to ``resolution``. A start run that derails is
+repeated up to :data:`START_RETRIES` speed steps lower (the message says so)."""
 
 from __future__ import annotations
 
 from .runs import _bisect, _Runner, _start_hunting
 
+START_RETRIES = 3  # a start run that derails is repeated up to this many speed steps lower
+
 
 def _continuation(r: _Runner, v_start: float) -> None:
-    x = _start_hunting(r, v_start)
+    x = _start_hunting(r, v_start, retries=START_RETRIES)
     if x is None:
         return
+    v_start = r.started
     v_hi, x_hi = v_start, x
     v = v_start
     while True:

@@ -95,6 +95,9 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
             _orbit(runner, v_start, orbit)
     except Exception as exc:  # noqa: BLE001 - keep what was computed, report the failure
         res.status, res.message = "failed", f"{type(exc).__name__}: {exc}"
+    if res.run.get("derailed_starts"):
+        res.message += ("; the start run derailed at " + ", ".join(f"{v:.2f}" for v in res.run["derailed_starts"])
+                        + " m/s and was repeated lower")
     undecided = sum(st.startswith("still decaying") for st in res.states)
     if undecided:
         res.message += (f"; {undecided} run(s) still decaying after all extensions, counted as not hunting "

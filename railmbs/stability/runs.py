@@ -277,14 +277,27 @@ class _Runner:
         return ("hunting" if a_end >= SUSTAIN_FRACTION * amp else "collapsed"), a_end, tr.final_state, tr
 
 
-def _start_hunting(r: _Runner, v_start: float):
-    st, amp, x, _ = r.run(v_start, disturbed_everywhere(r.model, r.opt.disturbance), "start")
+def _start_hunting(r: _Runner, v_start: float, retries: int = 0):
+    """Final state of a run from the start disturbance at ``v_start`` (m/s) if it hunts, else None
+    with the reason in the result. With ``retries``, a start run that derails is repeated up to that
+    many times ``speed_step`` lower (a violent limit cycle far above the linear speed can climb the
+    flange); the speed it started at is ``r.started``, the derailed ones are in
+    ``res.run["derailed_starts"]``."""
+    v = v_start
+    for k in range(retries + 1):
+        st, amp, x, _ = r.run(v, disturbed_everywhere(r.model, r.opt.disturbance), "start")
+        if st != "derailed" or k == retries or v - r.opt.speed_step <= r.opt.v_min:
+            break
+        r.res.run.setdefault("derailed_starts", []).append(float(v))
+        v -= r.opt.speed_step
+    r.started = v
     if st in ("derailed", "failed"):
-        r.res.status, r.res.message = st, f"the first run at {v_start:.2f} m/s ended {st}"
+        lower = f" (and at every start down to {v:.2f} m/s)" if v < v_start else ""
+        r.res.status, r.res.message = st, f"the first run at {v_start:.2f} m/s ended {st}{lower}"
         return None
     if st != "hunting":
         r.res.status = "not_found"
-        r.res.message = (f"no hunting at the start speed {v_start:.2f} m/s from a {r.opt.disturbance * 1e3:.1f} mm "
+        r.res.message = (f"no hunting at the start speed {v:.2f} m/s from a {r.opt.disturbance * 1e3:.1f} mm "
                          f"disturbance; start above the linear critical speed")
         return None
     return x
