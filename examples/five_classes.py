@@ -22,16 +22,19 @@ import pandas as pd
 
 from railmbs.study import StudySpec, VehicleCase, five_objects_tracks, run_study
 
-#: our class, its vehicle, and the published object it is compared with
+#: our class, its vehicle and builder parameters, options of its own, and the published object it is compared
+#: with; the Y25's friction-locked linear model has no Hopf point, so its search starts at 100 m/s (it hunts at
+#: 6 mm from 90 m/s in 4 s runs)
 CLASSES = (
-    ("passenger bogie (Cooperrider)", "cooperrider:truck", {}, "bogie of the MKIII passenger car (five objects)"),
-    ("passenger bogie (Manchester 1)", "manchester:bogie", {}, "bogie with averaged parameters (five objects)"),
-    ("freight bogie (Y25-type, laden)", "freight:y25_bogie", {}, "25TN freight bogie (five objects)"),
-    ("two-axle wagon, laden", "freight:two_axle_wagon", {"laden": True},
+    ("passenger bogie (Cooperrider)", "cooperrider:truck", {}, {}, "bogie of the MKIII passenger car (five objects)"),
+    ("passenger bogie (Manchester 1)", "manchester:bogie", {}, {}, "bogie with averaged parameters (five objects)"),
+    ("freight bogie (Y25-type, laden)", "freight:y25_bogie", {}, {"v_start": 100.0},
+     "25TN freight bogie (five objects)"),
+    ("two-axle wagon, laden", "freight:two_axle_wagon", {"laden": True}, {},
      "HSFV1 2-axle freight car, laden (five objects)"),
-    ("two-axle wagon, tare", "freight:two_axle_wagon", {"laden": False},
+    ("two-axle wagon, tare", "freight:two_axle_wagon", {"laden": False}, {},
      "2-axle freight car, averaged, unladen (five objects)"),
-    ("four-axle car (Manchester 1)", "manchester:car", {}, "4-axle MKIII passenger car (five objects)"),
+    ("four-axle car (Manchester 1)", "manchester:car", {}, {}, "4-axle MKIII passenger car (five objects)"),
 )
 #: the published shapes of v_n(R) (critical_speeds.md §3)
 PUBLISHED_SHAPE = {
@@ -43,15 +46,15 @@ PUBLISHED_SHAPE = {
     "4-axle MKIII passenger car (five objects)": "maximum near R = 2000 m",
 }
 #: options of every search: continuation from 1.05 times the linear speed, 4 s runs, 0.25 m/s
-OPTIONS = {"t_run": 4.0, "resolution": 0.25, "v_min": 10.0, "v_max": 160.0, "solver": "implicit",
-           "decay_threshold": 1e-5}
+OPTIONS = {"t_run": 4.0, "resolution": 0.25, "v_min": 10.0, "v_max": 160.0, "solver": "implicit"}
 PUBLISHED = Path(__file__).parents[1] / "tests" / "data" / "reference_vn" / "published.csv"
 FLAT = 1.0  # m/s: a curve whose v_n varies less than this is "flat"
 
 
 def study_spec(quick: bool = False) -> StudySpec:
     tracks = ("curve:R=600,h=0.15000", "straight") if quick else five_objects_tracks()
-    vehicles = tuple(VehicleCase(target, label, tuple(params.items())) for label, target, params, _ in CLASSES)
+    vehicles = tuple(VehicleCase(target, label, tuple(params.items()), tuple(opts.items()))
+                     for label, target, params, opts, _ in CLASSES)
     return StudySpec(vehicles, tracks, ("continuation",), options=tuple(OPTIONS.items()), name="five_classes")
 
 
@@ -77,7 +80,7 @@ def comparison(table: pd.DataFrame) -> pd.DataFrame:
     published object's shape and straight-track v_n."""
     pub = pd.read_csv(PUBLISHED, comment="#")
     rows = []
-    for label, _, _, obj in CLASSES:
+    for label, _, _, _, obj in CLASSES:
         t = table[table["vehicle"] == label]
         if t.empty:
             continue

@@ -110,6 +110,12 @@ def test_keys_identify_vehicle_parameters_track_method_and_options():
     labelled = StudySpec((VehicleCase(FLANGED, "another label", ()),), ("straight",), grid=(("clearance", (0.008,)),),
                          options=tuple(OPTIONS.items())).points()[0]
     assert labelled.key == a[0].key  # the label is not part of what is computed
+    own = StudySpec((VehicleCase(FLANGED, "", (), (("v_start", 60.0), ("t_run", 3.0))),), ("straight",),
+                    grid=(("clearance", (0.008,)),), options=tuple(OPTIONS.items())).points()[0]
+    assert dict(own.options)["v_start"] == 60.0 and dict(own.options)["t_run"] == 3.0  # the vehicle's override
+    assert dict(own.options)["v_max"] == 80.0 and own.key not in {p.key for p in a}
+    with pytest.raises(StudyError, match="options of vehicle 'x'.*v_start = 5.0 m/s must exceed v_min"):
+        StudySpec((VehicleCase(FLANGED, "x", (), (("v_start", 5.0),)),), ("straight",), options=tuple(OPTIONS.items()))
 
 
 def test_a_study_reuses_stored_points_and_a_failed_point_is_a_row(tmp_path):

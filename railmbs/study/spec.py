@@ -16,6 +16,7 @@ A :class:`StudySpec` is plain data (frozen); :func:`load_study` reads one from T
     target = "cooperrider:truck"          # library name or FILE.py:NAME
     label = "Cooperrider truck"
     params = { normal = "kinematic" }     # fixed builder parameters
+    options = { v_start = 100.0 }         # overrides of [options] for this vehicle
 
     [grid]                                # builder parameters varied over every vehicle
     mu = [0.15, 0.3]                      # (cartesian product)
@@ -76,16 +77,20 @@ def track_geometry(track: str) -> tuple[float, float]:
 @dataclass(frozen=True)
 class VehicleCase:
     """A vehicle of a study: ``target`` (library ``FAMILY:NAME`` or ``FILE.py:NAME``), a ``label``
-    for tables, and fixed builder ``params`` (units as in the builder's docstring)."""
+    for tables, fixed builder ``params`` (units as in the builder's docstring) and ``options`` that
+    override the study's for this vehicle (e.g. ``v_start`` in m/s for a vehicle whose linearised
+    model has no Hopf point, such as one with dry friction)."""
 
     target: str
     label: str = ""
     params: tuple = ()
+    options: tuple = ()
 
     def __post_init__(self) -> None:
         if not self.target:
             raise StudyError("a study vehicle needs a target (FAMILY:NAME or FILE.py:NAME)")
         object.__setattr__(self, "params", tuple(sorted(dict(self.params).items())))
+        object.__setattr__(self, "options", tuple(sorted(dict(self.options).items())))
         if not self.label:
             object.__setattr__(self, "label", self.target)
 
@@ -157,25 +162,35 @@ class StudySpec:
                 raise StudyError(f"grid parameter {k!r} has no values")
         object.__setattr__(self, "grid", grid)
         opts = dict(self.options)
-        known = {f.name for f in fields(CriticalSpeedOptions)} | set(EXTRA_OPTIONS)
-        unknown = sorted(set(opts) - known)
-        if unknown:
-            raise StudyError(f"unknown study option(s) {unknown}; options are {sorted(known)}")
-        try:
-            crit = CriticalSpeedOptions(**{k: v for k, v in opts.items() if k not in EXTRA_OPTIONS})
-        except (TypeError, ValueError) as exc:
-            raise StudyError(f"study options: {exc}") from None
-        v_max = opts.get("v_max", EXTRA_OPTIONS["v_max"])
-        if not v_max > crit.v_min:
-            raise StudyError(f"option v_max = {v_max} m/s must exceed v_min = {crit.v_min} m/s")
+        _check_options(opts, "study options")
+        for veh in self.vehicles:
+            _check_options({**opts, **dict(veh.options)}, f"options of vehicle {veh.label!r}")
         object.__setattr__(self, "options", tuple(sorted(opts.items())))
 
     def points(self) -> list[StudyPoint]:
         """Every point of the grid, in a fixed order (vehicle, grid values, track, method)."""
         names = [k for k, _ in self.grid]
         combos = list(itertools.product(*[v for _, v in self.grid])) or [()]
-        return [StudyPoint(veh, tuple(zip(names, combo, strict=True)), track, method, self.options)
+        return [StudyPoint(veh, tuple(zip(names, combo, strict=True)), track, method,
+                           tuple(sorted({**dict(self.options), **dict(veh.options)}.items())))
                 for veh in self.vehicles for combo in combos for track in self.tracks for method in self.methods]
+
+
+def _check_options(opts: dict, what: str) -> None:
+    known = {f.name for f in fields(CriticalSpeedOptions)} | set(EXTRA_OPTIONS)
+    unknown = sorted(set(opts) - known)
+    if unknown:
+        raise StudyError(f"unknown study option(s) {unknown} in {what}; options are {sorted(known)}")
+    try:
+        crit = CriticalSpeedOptions(**{k: v for k, v in opts.items() if k not in EXTRA_OPTIONS})
+    except (TypeError, ValueError) as exc:
+        raise StudyError(f"{what}: {exc}") from None
+    v_max = opts.get("v_max", EXTRA_OPTIONS["v_max"])
+    if not v_max > crit.v_min:
+        raise StudyError(f"{what}: option v_max = {v_max} m/s must exceed v_min = {crit.v_min} m/s")
+    v_start = opts.get("v_start")
+    if v_start is not None and not v_start > crit.v_min:
+        raise StudyError(f"{what}: option v_start = {v_start} m/s must exceed v_min = {crit.v_min} m/s")
 
 
 def study_from_dict(data: dict) -> StudySpec:
@@ -186,10 +201,11 @@ def study_from_dict(data: dict) -> StudySpec:
         tracks += [t for t in five_objects_tracks() if t not in tracks]
     vehicles = []
     for i, v in enumerate(data.get("vehicles", [])):
-        extra = set(v) - {"target", "label", "params"}
+        extra = set(v) - {"target", "label", "params", "options"}
         if extra:
-            raise StudyError(f"vehicles[{i}]: unknown entries {sorted(extra)} (target, label, params)")
-        vehicles.append(VehicleCase(v.get("target", ""), v.get("label", ""), tuple(dict(v.get("params", {})).items())))
+            raise StudyError(f"vehicles[{i}]: unknown entries {sorted(extra)} (target, label, params, options)")
+        vehicles.append(VehicleCase(v.get("target", ""), v.get("label", ""), tuple(dict(v.get("params", {})).items()),
+                                    tuple(dict(v.get("options", {})).items())))
     methods = head.pop("methods", ["continuation"])
     name = head.pop("name", "study")
     if head:
