@@ -61,7 +61,8 @@ def test_regression_table_schema_and_provenance():
         assert float(row["resolution_m_s"]) > 0 and float(row["sensitivity_m_s"]) >= 0
         assert row["status"] in ("converged", "not_found", "derailed", "unreliable", "failed")
         if row["status"] == "converged":
-            assert 5 < float(row["v_nonlinear_m_s"]) < float(row["v_linear_m_s"]) + 1.0
+            v_lin = float(row["v_linear_m_s"] or "nan")  # empty: no Hopf point (e.g. friction-locked)
+            assert 5 < float(row["v_nonlinear_m_s"]) and not float(row["v_nonlinear_m_s"]) > v_lin + 1.0
 
 
 def _recompute(rows: pd.DataFrame, tmp_path: Path) -> pd.DataFrame:
@@ -85,7 +86,7 @@ def _check(rows: pd.DataFrame, got: pd.DataFrame) -> None:
     for (_, ref), (_, new) in zip(rows.reset_index(drop=True).iterrows(), got.iterrows(), strict=True):
         tol = float(ref["resolution_m_s"]) + float(ref["sensitivity_m_s"])
         assert new["status"] == ref["status"], (ref["vehicle"], ref["track"], new["message"])
-        assert new["v_linear_m_s"] == pytest.approx(float(ref["v_linear_m_s"]), abs=0.01)
+        assert new["v_linear_m_s"] == pytest.approx(float(ref["v_linear_m_s"] or "nan"), abs=0.01, nan_ok=True)
         if ref["status"] == "converged":
             assert abs(new["v_nonlinear_m_s"] - float(ref["v_nonlinear_m_s"])) <= tol, (ref["vehicle"], ref["track"])
 
