@@ -163,6 +163,14 @@ def _bogie(tag: str, x_frame: float, upper: str, half_wheelbase: float, primary_
     return frame, wheelsets, elements
 
 
+def _variants(half_wheelbase, primary_kz, secondary_cx, upper, lower):
+    """The sheet's alternatives, checked: (half wheelbase, primary k, secondary c, heights)."""
+    return (_check("half_wheelbase", half_wheelbase, "m"),
+            (PRIMARY_K[0], PRIMARY_K[1], _check("primary_kz", primary_kz, "N/m")),
+            (_check("secondary_cx", secondary_cx, "N s/m", positive=False), SECONDARY_C[1], SECONDARY_C[2]),
+            _check("secondary_upper_height", upper, "m"), _check("secondary_lower_height", lower, "m"))
+
+
 def _contact(table_dy: float, nu: float, contact_damping: float, fade: float, two_point: bool, smoothing: float):
     return TableContact(contact_table(table_dy).smoothed(smoothing), E=E_STEEL, nu=nu, damping=contact_damping,
                         fade=fade, two_point=two_point)
@@ -182,12 +190,8 @@ def bogie(law: str = "she", G: float = G_SHEAR, nu: float = NU, mu: float = MU, 
     ``G`` (Pa), ``nu``, ``mu``: creep; ``normal``: ``elastic`` (Hertz, two-point) or ``kinematic``;
     ``table_dy`` (m): contact table step; ``contact_damping`` (N s/m per wheel), ``fade`` (m/m),
     ``two_point``, ``smoothing`` (m): as for the Cooperrider truck."""
-    hw = _check("half_wheelbase", half_wheelbase, "m")
-    pk = (PRIMARY_K[0], PRIMARY_K[1], _check("primary_kz", primary_kz, "N/m"))
-    sc = (_check("secondary_cx", secondary_cx, "N s/m", positive=False), SECONDARY_C[1], SECONDARY_C[2])
-    frame, wheelsets, elements = _bogie("bogie", 0.0, "ground", hw, pk, sc,
-                                        _check("secondary_upper_height", secondary_upper_height, "m"),
-                                        _check("secondary_lower_height", secondary_lower_height, "m"))
+    opts = _variants(half_wheelbase, primary_kz, secondary_cx, secondary_upper_height, secondary_lower_height)
+    frame, wheelsets, elements = _bogie("bogie", 0.0, "ground", *opts)
     return VehicleSpec("Manchester vehicle 1 bogie", (frame, *wheelsets), tuple(elements),
                        _contact(table_dy, nu, contact_damping, fade, two_point, smoothing),
                        CreepLawSpec(law=law, G=G, nu=nu, mu=mu), normal=normal, wheel_load=WHEEL_LOAD)
@@ -202,14 +206,10 @@ def car(law: str = "she", G: float = G_SHEAR, nu: float = NU, mu: float = MU, no
     """Manchester Benchmark vehicle 1: car body on two bogies at x = +-9.5 m.
 
     Parameters as for :func:`bogie`."""
-    hw = _check("half_wheelbase", half_wheelbase, "m")
-    pk = (PRIMARY_K[0], PRIMARY_K[1], _check("primary_kz", primary_kz, "N/m"))
-    sc = (_check("secondary_cx", secondary_cx, "N s/m", positive=False), SECONDARY_C[1], SECONDARY_C[2])
-    hu = _check("secondary_upper_height", secondary_upper_height, "m")
-    hl = _check("secondary_lower_height", secondary_lower_height, "m")
+    opts = _variants(half_wheelbase, primary_kz, secondary_cx, secondary_upper_height, secondary_lower_height)
     body = CarBody("car body", M_BODY, I_BODY, (0.0, 0.0, Z_BODY), free=("y", "z", "roll", "pitch", "yaw"))
-    f1, w1, e1 = _bogie("leading", HALF_BOGIE_DISTANCE, body.name, hw, pk, sc, hu, hl)
-    f2, w2, e2 = _bogie("trailing", -HALF_BOGIE_DISTANCE, body.name, hw, pk, sc, hu, hl)
+    f1, w1, e1 = _bogie("leading", HALF_BOGIE_DISTANCE, body.name, *opts)
+    f2, w2, e2 = _bogie("trailing", -HALF_BOGIE_DISTANCE, body.name, *opts)
     return VehicleSpec("Manchester vehicle 1", (body, f1, *w1, f2, *w2), tuple(e1 + e2),
                        _contact(table_dy, nu, contact_damping, fade, two_point, smoothing),
                        CreepLawSpec(law=law, G=G, nu=nu, mu=mu), normal=normal)
