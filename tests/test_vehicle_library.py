@@ -179,3 +179,47 @@ def test_y25_yaw_lock_keeps_the_wheelsets_square_in_the_frame():
         load_vehicle("freight:y25_bogie", lenoir=-0.1)
     with pytest.raises(ValueError, match=r"link_length must be positive \(m\)"):
         load_vehicle("freight:two_axle_wagon", link_length=0.0)
+
+
+def _regression_row(target: str) -> dict:
+    from pathlib import Path
+
+    import pandas as pd
+
+    t = pd.read_csv(Path(__file__).parent / "data" / "reference_vn" / "regression.csv", comment="#",
+                    keep_default_na=False)
+    row = t[(t["target"] == target) & (t["track"] == "straight")].iloc[0]
+    return {"v_n": float(row["v_nonlinear_m_s"]), "options": __import__("json").loads(row["options"])}
+
+
+def _hunts_above_decays_below(target: str, v_start: float) -> None:
+    """From a hunting state at v_start (m/s), runs at v_n + 1 m/s keep hunting and at v_n - 1 m/s the
+    motion dies out (v_n from the regression table; the same options: implicit, 4 s runs)."""
+    from railmbs.stability.runs import classify, disturbed_everywhere
+
+    ref = _regression_row(target)
+    m = assemble(load_vehicle(target), 30.0)
+    kw = {"solver": "implicit", "max_step": 2.5e-4, "output_step": 0.005}
+    obs = f"{m.vehicle.wheelsets[0].name}.y"
+    tr = simulate(m, 4.0, disturbed_everywhere(m, 4.5e-3), speed=v_start, **kw)
+    assert classify(tr, obs, 1e-4)[0] == "hunting"
+    states = {}
+    for dv in (1.0, -1.0):
+        x = tr.final_state
+        for _ in range(3):  # 12 s: the lingering near the fold is over
+            run = simulate(m, 4.0, x, speed=ref["v_n"] + dv, **kw)
+            x = run.final_state
+        states[dv] = classify(run, obs, 1e-4)
+    assert states[1.0][0] == "hunting" and states[1.0][1] > 1e-4, states
+    assert states[-1.0][0] == "decayed", states
+
+
+@pytest.mark.slow
+def test_manchester_bogie_hunts_above_and_decays_below_its_v_n():
+    _hunts_above_decays_below("manchester:bogie", 90.0)
+
+
+@pytest.mark.slow
+@pytest.mark.validation
+def test_y25_bogie_hunts_above_and_decays_below_its_v_n():
+    _hunts_above_decays_below("freight:y25_bogie", 100.0)
