@@ -148,6 +148,7 @@ def test_published_table_truck_decays_below_v_n_and_hunts_above(published_truck,
 
 
 @pytest.mark.slow
+@pytest.mark.validation  # on demand: minutes of CI time; measured results in its docstring
 def test_published_table_truck_v_n_with_sustained_runs(published_truck):
     """Near the fold the flange-contact motion lingers before it collapses (from a ramp's state at 57.0 m/s
     it held 8.1-8.2 mm for 12 s, then died), so runs of 4 s count speeds just below the fold as hunting.
@@ -169,6 +170,7 @@ def test_published_table_truck_v_n_with_sustained_runs(published_truck):
 
 
 @pytest.mark.slow
+@pytest.mark.validation  # on demand: minutes of CI time; measured results in its docstring
 @pytest.mark.xfail(strict=True, reason="measured: continuation 57.50, ramping (4 s holds from the -2 m/s^2 ramp's "
                                        "states) 56.10, sweep from 4.5 mm 65.39 m/s. Near the fold the motion lingers "
                                        "before it collapses, so short runs count speeds below the fold as hunting and "

@@ -131,6 +131,7 @@ def test_curve_hopf_speed_at_1400_m(linear_1400, curve_linear):
 
 
 @pytest.mark.slow
+@pytest.mark.validation  # on demand: minutes of CI time; measured results in its docstring
 def test_curve_nonlinear_speed_at_1400_m_on_a_subcritical_branch(curve_1400, linear_1400, curve_continuation):
     """R = 1400 m, 2 deg (published v_n about 38 m/s), continuation from 46 m/s with CURVE_OPTIONS.
     Measured: v_n = 36.19 m/s (-4.8 %), 2.7 m/s below the Hopf point (38.86 m/s), where the curving

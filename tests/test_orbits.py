@@ -119,11 +119,13 @@ def _reference_rhs(cooperrider, model):
 
 
 @pytest.mark.slow
+@pytest.mark.validation  # on demand: minutes of CI time; measured results in its docstring
 def test_lateral_truck_orbits_and_fold_match_an_independent_solver(cooperrider):
     """The lateral/yaw truck on our S1002 table (subcritical Hopf point at 80.4 m/s): its small hunting
     cycle (0.3-0.5 mm) is followed down to its fold and back up the unstable part. The same orbits
     and the fold from scipy (DOP853 at 1e-10, MINPACK, the fold as the minimum of V over the section
-    value) agree to 1e-4."""
+    value) agree to 1e-4. Measured (2026-12-17, last in CI before it became a validation): railmbs'
+    fold 51.549278 m/s, scipy's 51.549288 m/s; 507 s of CI time."""
     model = assemble(cooperrider.lateral_truck(), 54.0)
     # onto the cycle at 70 m/s, then carried down by runs at constant speed (its basin is small at 54 m/s)
     x = disturbed_everywhere(model, 3e-3)
@@ -313,7 +315,7 @@ def test_rsgeo_truck_v_n_by_orbits_reproduces_the_published_speed(rsgeo_orbits):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("smoothing", [1e-4, 0.0])
+@pytest.mark.parametrize("smoothing", [1e-4, pytest.param(0.0, marks=pytest.mark.validation)])
 def test_rsgeo_truck_fold_is_bracketed_by_48_s_holds(cooperrider, rsgeo_orbits, smoothing):
     """48 s runs of the same integrator (RK44, 2.5e-4 s) from the branch's stable orbits: 0.1 m/s below
     the fold the flange-contact motion dies, 0.1 m/s above it stays (measured at +0.2 m/s: 7.98 mm on
