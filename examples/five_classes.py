@@ -100,6 +100,7 @@ def comparison(table: pd.DataFrame) -> pd.DataFrame:
 
 def plot(table: pd.DataFrame, path: Path) -> None:
     import matplotlib
+    import matplotlib.ticker
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -118,6 +119,7 @@ def plot(table: pd.DataFrame, path: Path) -> None:
         for rr, st in zip(r[bad.to_numpy()], t["status"][bad], strict=True):
             ax.annotate(st, (rr, ax.get_ylim()[0]), fontsize=7, rotation=90)
     ax.set_xscale("log")
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ticks = sorted(set(finite)) + [r_st]
     ax.set_xticks(ticks)
     ax.set_xticklabels([f"{t:g}" for t in ticks[:-1]] + ["ST"], rotation=45)

@@ -198,3 +198,32 @@ def test_library_vehicles_resolve_by_name_and_list(tmp_path):
         load_vehicle("cooperider:truck")
     with pytest.raises(SpecError, match="has no vehicle 'trucks'"):
         load_vehicle("cooperrider:trucks")
+
+
+def test_five_class_example_reads_shapes_and_plots(tmp_path):
+    """The example's shape reading (rises / falls / flat / maximum against R, straight track as the
+    largest radius) and its plot, on a table of the study's layout."""
+    import importlib.util
+
+    import numpy as np
+
+    path = Path(__file__).parents[1] / "examples" / "five_classes.py"
+    spec = importlib.util.spec_from_file_location("five_classes", path)
+    fc = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(fc)
+    r = np.array([600.0, 2000.0, 10000.0, math.inf])
+    assert fc.shape(r, np.array([35.0, 44.0, 45.2, 45.5])) == "rises with R"
+    assert fc.shape(r, np.array([47.1, 46.3, 45.2, 45.8])) == "falls with R"
+    assert fc.shape(r, np.array([29.1, 29.2, 29.2, 29.2])) == "flat"
+    assert fc.shape(r, np.array([30.0, 40.0, 37.0, 36.5])) == "maximum near R = 2000 m"
+    assert fc.shape(r, np.array([np.nan, np.nan, np.nan, 40.0])) == "too few points"
+    label = fc.CLASSES[0][0]
+    table = pd.DataFrame({"vehicle": [label] * 4, "R_m": r, "v_nonlinear_m_s": [35.0, 44.0, np.nan, 45.5],
+                          "status": ["converged", "converged", "derailed", "converged"]})
+    cmp = fc.comparison(table)
+    assert cmp.loc[0, "R=10000"] == "derailed" and cmp.loc[0, "ST"] == "45.5"
+    assert cmp.loc[0, "shape"] == "rises with R" and cmp.loc[0, "published shape"] == "rises with R"
+    assert cmp.loc[0, "published ST"] == "45.5"
+    fc.plot(table, tmp_path / "five.png")
+    assert (tmp_path / "five.png").stat().st_size > 10_000
+    assert len(fc.study_spec(quick=False).points()) == 6 * 9 and len(fc.study_spec(quick=True).points()) == 12
