@@ -363,6 +363,8 @@ def study(
                                          "tcp://host:8786 (runs the points on that cluster)"),
     executor: str = typer.Option("local", "--executor", help="local (joblib), dask (a LocalCluster of --workers "
                                  "processes, or --scheduler) or serial"),
+    retry_failed: bool = typer.Option(False, "--retry-failed", help="recompute stored points whose status is "
+                                      "failed (derailed and not-found points are results and are kept)"),
 ) -> None:
     """Critical speeds over a grid of vehicles x tracks x methods x parameters; resumable (a restart
     computes only the missing points)."""
@@ -391,7 +393,8 @@ def study(
         bar.refresh()
 
     try:
-        res = run_study(sp, target, executor=executor, workers=workers, scheduler=scheduler, progress=update)
+        res = run_study(sp, target, executor=executor, workers=workers, scheduler=scheduler, progress=update,
+                        retry_failed=retry_failed)
     finally:
         bar.close()
     typer.echo(f"computed {res.computed} point(s), reused {res.reused} stored, {len(res.failed)} failed")

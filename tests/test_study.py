@@ -135,8 +135,10 @@ def test_a_study_reuses_stored_points_and_a_failed_point_is_a_row(tmp_path):
     pq = pd.read_parquet(res.parquet)
     assert comparable(pq).equals(comparable(t))
     again = run_study(spec, tmp_path, executor="serial")
-    assert again.computed == 0 and again.reused == 2
+    assert again.computed == 0 and again.reused == 2 and again.failed == [bad["key"]]
     assert comparable(again.table).equals(comparable(t))
+    retried = run_study(spec, tmp_path, executor="serial", retry_failed=True)
+    assert retried.computed == 1 and retried.reused == 1 and retried.failed == [bad["key"]]
 
 
 def test_a_killed_study_restarts_with_only_the_missing_points(tmp_path):

@@ -151,13 +151,15 @@ def study_table(spec: StudySpec, store: PointStore) -> pd.DataFrame:
 
 
 def run_study(spec: StudySpec, out: str | Path, executor="local", workers: int = 1, scheduler: str | None = None,
-              progress: Callable[[int, int, int, int], None] | None = None) -> StudyResult:
+              progress: Callable[[int, int, int, int], None] | None = None,
+              retry_failed: bool = False) -> StudyResult:
     """Compute every point of ``spec`` not yet stored under ``out`` (a directory), then write the
     table as ``out/<name>.csv`` and ``out/<name>.parquet``.
 
     ``progress(done, running, failed, total)`` is called at the start and after each point.
     Interrupting loses only the running points; calling again with the same spec computes only
-    what is missing (points are keyed by vehicle, parameters, track, method, options and version).
+    what is missing (points are keyed by vehicle, parameters, track, method, options and version);
+    ``retry_failed`` also recomputes the stored points whose status is ``failed``.
     """
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
@@ -169,9 +171,10 @@ def run_study(spec: StudySpec, out: str | Path, executor="local", workers: int =
         if p.key not in seen:
             seen.add(p.key)
             points.append(p)
-    todo = [p for p in points if p.key not in store]
+    stored_failed = {p.key for p in points if p.key in store and store.get(p.key)["status"] == "failed"}
+    todo = [p for p in points if p.key not in store or (retry_failed and p.key in stored_failed)]
     total, reused = len(points), len(points) - len(todo)
-    failed = [p.key for p in points if p.key in store and store.get(p.key)["status"] == "failed"]
+    failed = [] if retry_failed else sorted(stored_failed)
     done = reused
     run, close, slots = _executor(executor, workers, scheduler)
     if progress:
