@@ -404,6 +404,7 @@ def test_crossing_kind_is_read_from_the_multiplier_that_left_the_unit_circle():
 
 
 @pytest.mark.slow
+@pytest.mark.validation  # on demand: 86 s of CI time; measured results in its docstring
 def test_rsgeo_wheelset_fold_extrapolates_to_the_raw_table(cooperrider):
     """The Cooperrider wheelset on the RSGEO table. Smoothing the table raises the fold quadratically in
     its width (measured 99.097 m/s at 0.1 mm, 99.907 m/s at 0.2 mm; at 0.05 mm the branch does not reach
