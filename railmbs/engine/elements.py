@@ -99,35 +99,31 @@ def add_spring_damper(asm: Assembly, s: SpringDamper) -> None:
                                                 stiffness=K.tolist(), damping=D.tolist()))
 
 
-@adds(BumpStop, DryFrictionDamper, TabulatedStop)
-def add_axial(asm: Assembly, element) -> None:
-    """A one-axis nonlinear element: ``element.force(d, v)`` (N on ``body_b``) of the relative
-    displacement d (m, from the nominal) and velocity v (m/s) along its axis."""
+def _one_axis(asm: Assembly, element, read: int) -> None:
+    """A connector whose force acts along ``element.axis``: ``element.force(d, v)`` (N on ``body_b``)
+    of the relative displacement d (m, from the nominal) along axis ``read`` (0, 1, 2 = x, y, z) and
+    the relative velocity v (m/s) along the element's axis."""
     axis = "xyz".index(element.axis)
-    d0 = element.point_b[axis] - element.point_a[axis]
+    d0 = element.point_b[read] - element.point_a[read]
     force = element.force
 
     def uf(mbs, t, itemNumber, displacement, velocity, *args):
         f = [0.0, 0.0, 0.0]
         # the connector applies minus the returned value to marker 1 (body_b)
-        f[axis] = -force(displacement[axis] - d0, velocity[axis])
+        f[axis] = -force(displacement[read] - d0, velocity[axis])
         return f
 
     asm.connector(element, uf)
+
+
+@adds(BumpStop, DryFrictionDamper, TabulatedStop)
+def add_axial(asm: Assembly, element) -> None:
+    """A one-axis nonlinear element, a function of displacement and velocity along its own axis."""
+    _one_axis(asm, element, "xyz".index(element.axis))
 
 
 @adds(LoadProportionalFriction)
 def add_load_proportional_friction(asm: Assembly, element: LoadProportionalFriction) -> None:
-    """Friction along ``element.axis`` whose normal force follows the vertical spring load:
-    ``element.force(dz, v)`` of the vertical relative displacement dz (m) and the velocity along the
-    friction axis (m/s)."""
-    axis = "xyz".index(element.axis)
-    d0 = np.asarray(element.point_b) - np.asarray(element.point_a)
-    force = element.force
-
-    def uf(mbs, t, itemNumber, displacement, velocity, *args):
-        f = [0.0, 0.0, 0.0]
-        f[axis] = -force(displacement[2] - d0[2], velocity[axis])
-        return f
-
-    asm.connector(element, uf)
+    """Friction along ``element.axis`` whose normal force follows the vertical spring load: the force
+    reads the vertical relative displacement (m) and the velocity along the friction axis (m/s)."""
+    _one_axis(asm, element, 2)

@@ -38,7 +38,7 @@ from pathlib import Path
 from .. import __version__
 from ..stability.nonlinear import METHODS
 from ..stability.runs import CriticalSpeedOptions
-from ..track.route import H_MAX, RouteError, balance_speed, balance_superelevation, parse_track
+from ..track.route import H_MAX, CircularCurve, RouteError, balance_speed, balance_superelevation, parse_track
 
 #: radii (m) of the five-objects study (../shared/references/critical_speeds.md §3)
 FIVE_OBJECTS_RADII = (300.0, 600.0, 900.0, 1200.0, 2000.0, 4000.0, 6000.0, 10000.0)
@@ -70,8 +70,8 @@ def track_geometry(track: str) -> tuple[float, float]:
     route = parse_track(track)
     if route.is_straight:
         return math.inf, 0.0
-    items = dict(p.split("=", 1) for p in track.partition(":")[2].split(",") if "=" in p)
-    return float(items["R"]), float(items.get("h", 0.0))
+    curve = [sec for sec in route.sections if isinstance(sec, CircularCurve)][-1]
+    return float(curve.radius), float(curve.superelevation or 0.0)
 
 
 @dataclass(frozen=True)
