@@ -81,7 +81,7 @@ lateral, longitudinal damping      5 kN s/m per wheel      *estimate*: a small v
 
 from __future__ import annotations
 
-from railmbs.vehicles.manchester import contact_table
+from railmbs.vehicles.manchester import CONTACT_DAMPING, FADE, G_SHEAR, MU, NU, table_contact
 
 from railmbs.vehicle import (
     BogieFrame,
@@ -89,15 +89,11 @@ from railmbs.vehicle import (
     CreepLawSpec,
     LoadProportionalFriction,
     SpringDamper,
-    TableContact,
     VehicleSpec,
     Wheelset,
 )
 
 G_ACC = 9.81
-E_STEEL, NU, MU = 2.1e11, 0.27, 0.15
-G_SHEAR = E_STEEL / (2 * (1 + NU))
-CONTACT_DAMPING, FADE = 1.0e5, 0.5
 R0 = 0.46
 AXLE_LOAD_LADEN = 22_500.0  # kg
 M_WS, M_BOX, I_WS = 1_400.0, 100.0, (700.0, 80.0, 700.0)
@@ -128,10 +124,6 @@ WAGON_SPACING = 1.0  # m, spring half spacing (estimate)
 def _box(mass: float, a: float, b: float, c: float) -> tuple[float, float, float]:
     """Inertia (kg m^2) of a uniform box of length a (x), width b (y), height c (z), in m."""
     return (mass * (b * b + c * c) / 12, mass * (a * a + c * c) / 12, mass * (a * a + b * b) / 12)
-
-
-def _contact(table_dy: float, contact_damping: float, fade: float) -> TableContact:
-    return TableContact(contact_table(table_dy), E=E_STEEL, nu=NU, damping=contact_damping, fade=fade)
 
 
 def y25_bogie(laden: bool = True, friction: bool = True, lock_yaw: bool = False, lenoir: float = LENOIR,
@@ -176,7 +168,7 @@ def y25_bogie(laden: bool = True, friction: bool = True, lock_yaw: bool = False,
     wheel_load = 2 * axle * G_ACC / 4
     state = "laden" if laden else "tare"
     return VehicleSpec(f"Y25 bogie ({state}{', yaw locked' if lock_yaw else ''})", (frame, *wheelsets),
-                       tuple(elements), _contact(table_dy, contact_damping, fade),
+                       tuple(elements), table_contact(table_dy, NU, contact_damping, fade),
                        CreepLawSpec(law=law, G=G_SHEAR, nu=NU, mu=mu), normal="elastic", wheel_load=wheel_load)
 
 
@@ -219,8 +211,8 @@ def two_axle_wagon(laden: bool = True, link_length: float = LINK_LENGTH, leaf_fr
                                                              p, axis, coef, w_spring, kz))
     state = "laden" if laden else "tare"
     return VehicleSpec(f"two-axle wagon ({state})", (body, *wheelsets), tuple(elements),
-                       _contact(table_dy, contact_damping, fade), CreepLawSpec(law=law, G=G_SHEAR, nu=NU, mu=mu),
-                       normal="elastic")
+                       table_contact(table_dy, NU, contact_damping, fade),
+                       CreepLawSpec(law=law, G=G_SHEAR, nu=NU, mu=mu), normal="elastic")
 
 
 VEHICLES = {"y25_bogie": y25_bogie, "two_axle_wagon": two_axle_wagon}

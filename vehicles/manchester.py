@@ -171,7 +171,11 @@ def _variants(half_wheelbase, primary_kz, secondary_cx, upper, lower):
             _check("secondary_upper_height", upper, "m"), _check("secondary_lower_height", lower, "m"))
 
 
-def _contact(table_dy: float, nu: float, contact_damping: float, fade: float, two_point: bool, smoothing: float):
+def table_contact(table_dy: float = 1e-5, nu: float = NU, contact_damping: float = CONTACT_DAMPING, fade: float = FADE,
+                  two_point: bool = True, smoothing: float = 0.0) -> TableContact:
+    """Elastic contact on :func:`contact_table` (S1002/UIC60 1:40, r0 = 0.46 m): step ``table_dy``
+    (m), Poisson ratio ``nu``, normal damping ``contact_damping`` (N s/m per wheel), ``fade`` (m/m),
+    ``two_point``, Gaussian ``smoothing`` (m). Shared by the freight vehicles (same wheel radius)."""
     return TableContact(contact_table(table_dy).smoothed(smoothing), E=E_STEEL, nu=nu, damping=contact_damping,
                         fade=fade, two_point=two_point)
 
@@ -193,7 +197,7 @@ def bogie(law: str = "she", G: float = G_SHEAR, nu: float = NU, mu: float = MU, 
     opts = _variants(half_wheelbase, primary_kz, secondary_cx, secondary_upper_height, secondary_lower_height)
     frame, wheelsets, elements = _bogie("bogie", 0.0, "ground", *opts)
     return VehicleSpec("Manchester vehicle 1 bogie", (frame, *wheelsets), tuple(elements),
-                       _contact(table_dy, nu, contact_damping, fade, two_point, smoothing),
+                       table_contact(table_dy, nu, contact_damping, fade, two_point, smoothing),
                        CreepLawSpec(law=law, G=G, nu=nu, mu=mu), normal=normal, wheel_load=WHEEL_LOAD)
 
 
@@ -211,7 +215,7 @@ def car(law: str = "she", G: float = G_SHEAR, nu: float = NU, mu: float = MU, no
     f1, w1, e1 = _bogie("leading", HALF_BOGIE_DISTANCE, body.name, *opts)
     f2, w2, e2 = _bogie("trailing", -HALF_BOGIE_DISTANCE, body.name, *opts)
     return VehicleSpec("Manchester vehicle 1", (body, f1, *w1, f2, *w2), tuple(e1 + e2),
-                       _contact(table_dy, nu, contact_damping, fade, two_point, smoothing),
+                       table_contact(table_dy, nu, contact_damping, fade, two_point, smoothing),
                        CreepLawSpec(law=law, G=G, nu=nu, mu=mu), normal=normal)
 
 

@@ -228,6 +228,7 @@ class _Runner:
     def __init__(self, model: Model, observe: str, opt: CriticalSpeedOptions, result: CriticalSpeedResult,
                  progress=None):
         self.model, self.observe, self.opt, self.res, self.progress = model, observe, opt, result, progress
+        self.started = None  # speed (m/s) at which _start_hunting's run started
 
     def run(self, v: float, state: np.ndarray, tag: str = ""):
         """Run at speed v from state, extending while the motion still grows or decays."""
