@@ -202,7 +202,7 @@ def critical(
                                    solver=solver, step=step, t_sustain=t_sustain, ramp_refine=ramp_refine,
                                    decay_threshold=decay_threshold, confirm_runs=confirm_runs, extended=extended,
                                    disturbance=disturbance)
-        ShootingOptions(step=orbit_step, workers=workers)
+        ShootingOptions(step=orbit_step, workers=workers)  # checked now, before the model is built
     except ValueError as exc:
         _fail(str(exc))
     try:
