@@ -272,11 +272,14 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
     free_idx = np.array([i for i, nm in enumerate(names) if nm not in held_set], dtype=int)
     model = Model(vehicle, SC, mbs, nodes, tuple(names), free_idx, elements, prog, route=route,
                   info={"sensors": sensors})
-    from .solve import static_equilibrium, steady_state
+    from .solve import on_track_centre, static_equilibrium, steady_state
 
     model.equilibrium = np.zeros(len(names))
     if vehicle.normal == "elastic" and find_equilibrium:
         model.equilibrium, model.equilibrium_velocity = static_equilibrium(model)
     if curved and find_equilibrium and model.track_is_curved():
-        model.equilibrium, model.equilibrium_velocity = steady_state(model)
+        # the elastic static equilibrium above started on the track centre line already
+        q0 = model.equilibrium if vehicle.normal == "elastic" else on_track_centre(model, model.equilibrium)
+        start = model.state_vector(q0)
+        model.equilibrium, model.equilibrium_velocity = steady_state(model, state=start)
     return model

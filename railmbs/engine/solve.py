@@ -43,7 +43,8 @@ def static_equilibrium(model: Model, tol: float = 1e-10, max_iter: int = 30,
     equilibrium under gravity and the steady spin rates of the wheelsets (rad/s; non-zero when a
     wheel runs on two points of different radius).
 
-    Starts with every body lowered onto rigid contact; see :func:`steady_state` for the method and
+    Starts with every body lowered onto rigid contact (on a curved route: over the track centre line
+    under it, :func:`on_track_centre`); see :func:`steady_state` for the method and
     ``settle`` (s).
     Returns (q, v) for all coordinates; raises ``RuntimeError`` if it does not converge."""
     q = np.zeros(model.n_coordinates)
@@ -54,6 +55,7 @@ def static_equilibrium(model: Model, tol: float = 1e-10, max_iter: int = 30,
         i = model.index(f"{b.name}.z")
         if i in free:
             q[i] = z0
+    q = on_track_centre(model, q)  # on a route: each body over the track under it
     return _newton_or_settle(model, q, np.zeros(model.n_coordinates), tol, max_iter, settle)
 
 
@@ -78,6 +80,28 @@ def steady_state(model: Model, speed: float | None = None, position: float | Non
     x = model.state_vector() if state is None else np.asarray(state, float)
     n = model.n_coordinates
     return _newton_or_settle(model, x[:n].copy(), x[n:].copy(), tol, max_iter, settle)
+
+
+def on_track_centre(model: Model, q: np.ndarray, position: float | None = None) -> np.ndarray:
+    """Coordinates ``q`` (m, rad) with every free body moved onto the track centre line under it at
+    route ``position`` (m; default the model's): lateral and vertical offset of the track at the
+    body's longitudinal position, and its relative heading (yaw) and cant (roll), in the frame that
+    follows the reference point. All bodies live in that one frame, so on a curve the track under a
+    body 9.5 m ahead lies x^2 / (2 R) = 75 mm to the side at R = 600 m: a straight-track equilibrium
+    put there presses the wheels deep into the flanges (residual forces near 1e8 N) and Newton's
+    method diverges. The curving start state of :func:`assemble` begins from here."""
+    q = np.asarray(q, float).copy()
+    if model.route is None or model.route.is_straight:
+        return q
+    s = np.atleast_1d(float(model.position if position is None else position))
+    free = set(int(i) for i in model.free)
+    for b in model.vehicle.bodies:
+        g = model.route.local_geometry(s, float(b.position[0]))
+        for coord, key in (("y", "y"), ("z", "z"), ("yaw", "psi"), ("roll", "phi")):
+            name = f"{b.name}.{coord}"
+            if name in model.coordinate_names and model.index(name) in free:
+                q[model.index(name)] += float(np.asarray(g[key]).ravel()[0])
+    return q
 
 
 def _newton_or_settle(model: Model, q: np.ndarray, v: np.ndarray, tol: float, max_iter: int,

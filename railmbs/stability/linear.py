@@ -9,6 +9,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..engine import Model, linearise, steady_state
+from ..engine.derailment import worst_y_over_q
 
 NEUTRAL = 1e-5  # 1/s: default |Re| below which a mode counts as neutral (rigid-body or undamped modes)
 
@@ -35,7 +36,10 @@ class LinearStabilityResult:
     """Eigenvalues over ``speeds`` (m/s) and the Hopf points found between them.
 
     ``v_linear`` is the lowest speed at which the steady motion loses stability (nan if it never
-    does in the range); ``status`` is ``converged`` or ``not_found``."""
+    does in the range); ``status`` is ``converged`` or ``not_found``. On a curve scanned with a
+    Y/Q limit: ``y_over_q`` (-), the largest quasi-static wheel Y/Q of the steady curving state at
+    each speed, and ``v_derailment`` (m/s), the speed where it reaches the limit (nan below it over
+    the whole range)."""
 
     speeds: np.ndarray
     eigenvalues: list
@@ -43,6 +47,8 @@ class LinearStabilityResult:
     status: str = "not_found"
     message: str = ""
     neutral: float = NEUTRAL
+    y_over_q: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    v_derailment: float = float("nan")
 
     @property
     def v_linear(self) -> float:
@@ -70,8 +76,37 @@ def _root(f, a: float, b: float, fa: float, fb: float, tol: float) -> float:
     return float(brentq(lambda V: fa if V == a else fb if V == b else f(V), a, b, xtol=tol))
 
 
+DERAILMENT_TOL = 0.25  # m/s, resolution of the speed where the steady curving Y/Q reaches its limit
+
+
+def _derailment_speed(model: Model, state_at, v_ok: float | None, v_bad: float, limit: float, r_bad: float,
+                      wheel: str) -> tuple[float, float, str]:
+    """Lowest speed (m/s, to DERAILMENT_TOL) in (v_ok, v_bad] whose steady curving Y/Q passes
+    ``limit`` by bisection from the admissible speed ``v_ok``, with that Y/Q and wheel. Each step solves the
+    steady state from the last admissible one (the scan's warm start); a speed without a steady
+    state counts as beyond the limit."""
+    if v_ok is None:
+        return v_bad, r_bad, wheel
+    lo, hi = v_ok, v_bad
+    x_ok = None
+    while hi - lo > DERAILMENT_TOL:
+        mid = 0.5 * (lo + hi)
+        try:
+            x = steady_state(model, mid, state=x_ok) if x_ok is not None else state_at(mid)
+            x = np.concatenate(x) if isinstance(x, tuple) else x
+            r, w = worst_y_over_q(model, x)
+        except RuntimeError:
+            r, w = np.inf, wheel
+        if r > limit:
+            hi, r_bad, wheel = mid, r, w
+        else:
+            lo, x_ok = mid, x
+    return hi, r_bad, wheel
+
+
 def linear_critical_speed(model: Model, v_min: float = 5.0, v_max: float = 150.0, n: int = 30,
-                          tol: float = 1e-3, state_at=None, neutral: float = NEUTRAL) -> LinearStabilityResult:
+                          tol: float = 1e-3, state_at=None, neutral: float = NEUTRAL,
+                          y_over_q_limit: float | None = None) -> LinearStabilityResult:
     """Scan eigenvalues on ``n`` speeds in [v_min, v_max] (m/s), then locate every change of stability
     by root finding on the largest real part to ``tol`` (m/s).
 
@@ -84,6 +119,10 @@ def linear_critical_speed(model: Model, v_min: float = 5.0, v_max: float = 150.0
     straight track; where the track under the vehicle is curved, or where the wheelsets have steady
     spin rates, which scale with the speed (elastic two-point contact), the steady state at each
     speed, solved by :func:`~railmbs.engine.steady_state` from the previous speed's state).
+
+    ``y_over_q_limit`` (-; e.g. :data:`~railmbs.engine.derailment.NADAL_LIMIT`): on a curve, the
+    scan ends where the steady curving state's largest wheel Y/Q passes it (flange climb in steady
+    curving; located to 0.25 m/s), so the steady motion above is not taken as a state to hunt from.
     """
     if not (0 < v_min < v_max):
         raise ValueError(f"speed range must satisfy 0 < v_min < v_max (m/s), got {v_min}, {v_max}")
@@ -103,14 +142,34 @@ def linear_critical_speed(model: Model, v_min: float = 5.0, v_max: float = 150.0
             warm["x"] = np.concatenate([q, v])
             return warm["x"]
 
+    checked = y_over_q_limit is not None and model.track_is_curved()
+    last = {"x": None}
+
     def eig(V):
         st = state_at(V) if state_at is not None else None
+        last["x"] = st
         return linearise(model, state=st, speed=V)
 
-    speeds, lms, lost = [], [], ""
+    def yq(V):
+        """Largest Y/Q of the steady curving state at V (the state of the last eig or solved here)."""
+        if last["x"] is None:
+            last["x"] = state_at(V)
+        return worst_y_over_q(model, last["x"])
+
+    speeds, lms, lost, ratios, v_derail = [], [], "", [], float("nan")
     for V in np.linspace(v_min, v_max, n):
         try:
-            lms.append(eig(V))
+            lm = eig(V)
+            if checked:
+                r, wheel = yq(V)
+                if r > y_over_q_limit:
+                    v_derail, r, wheel = _derailment_speed(model, state_at, speeds[-1] if speeds else None, V,
+                                                           y_over_q_limit, r, wheel)
+                    lost = (f"; steady curving Y/Q {r:.3f} on the {wheel} wheel passes the limit "
+                            f"{y_over_q_limit:.3f} at {v_derail:.2f} m/s (flange climb), scan ended there")
+                    break
+                ratios.append(r)
+            lms.append(lm)
         except RuntimeError as exc:  # no steady state (e.g. in a curve far above its balance speed)
             lost = f"; no steady state at {V:.2f} m/s ({exc}), scan ended there"
             break
@@ -118,10 +177,11 @@ def linear_critical_speed(model: Model, v_min: float = 5.0, v_max: float = 150.0
     speeds, n = np.array(speeds), len(speeds)
     if n < 2:
         return LinearStabilityResult(speeds, [lm.eigenvalues for lm in lms], neutral=neutral,
-                                     message=f"no steady state to linearise at{lost[1:]}")
+                                     message=f"no steady state to linearise at{lost[1:]}",
+                                     y_over_q=np.array(ratios), v_derailment=v_derail)
     evs = [lm.eigenvalues for lm in lms]
     g = np.array([_growth(e, neutral) for e in evs])
-    res = LinearStabilityResult(speeds, evs, neutral=neutral)
+    res = LinearStabilityResult(speeds, evs, neutral=neutral, y_over_q=np.array(ratios), v_derailment=v_derail)
     for i in range(n - 1):
         if (g[i] > 0) == (g[i + 1] > 0):
             continue

@@ -7,8 +7,9 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
+from ..engine.derailment import NADAL_LIMIT
 from ..engine.model import Model
-from .linear import LinearStabilityResult, linear_critical_speed
+from .linear import DERAILMENT_TOL, LinearStabilityResult, linear_critical_speed
 from .nonlinear import nonlinear_critical_speed
 from .orbit import orbit_options_from
 from .runs import CriticalSpeedOptions, CriticalSpeedResult
@@ -18,28 +19,42 @@ from .shooting import ShootingOptions
 def critical_speeds(model: Model, method: str = "continuation", v_max: float = 160.0,
                     options: CriticalSpeedOptions | None = None, v_start: float | None = None,
                     neutral: float = 1e-5, orbit_step: float = 2.5e-4, hopf: bool = True, seed_speeds: tuple = (),
-                    workers: int = 1, progress=None) -> tuple[LinearStabilityResult, CriticalSpeedResult]:
+                    workers: int = 1, progress=None,
+                    y_over_q_limit: float | None = NADAL_LIMIT) -> tuple[LinearStabilityResult, CriticalSpeedResult]:
     """Linear critical speed by eigenvalues on [``options.v_min``, ``v_max``] (m/s; a speed every
     5 m/s, at least 10), then v_n by ``method`` from ``v_start`` (m/s; default 1.05 times the linear
     critical speed). ``neutral`` (1/s): see :func:`linear_critical_speed`; ``orbit_step`` (s),
     ``hopf`` (switch onto the branch at the Hopf point), ``seed_speeds`` (m/s) and ``workers``: the
     orbit method's options. Where the scan found no steady state above some speed (a curve far above
     its balance speed) and the linear critical speed lies above it or was not found, the search
-    starts at the highest speed with a steady state. Without a start speed (no Hopf point below
+    starts at the highest speed with a steady state. On a curve, the steady state counts only while
+    its largest wheel Y/Q stays below ``y_over_q_limit`` (-; default Nadal's 1.20, None: no limit):
+    above that the vehicle would climb the flange in steady curving, so the search starts just below
+    (the result's message says so, and a v_n not found below it is a curving limit, not stability).
+    Without a start speed (no Hopf point below
     ``v_max`` and no ``v_start``) the nonlinear result is ``not_found`` with that reason."""
     opt = options or CriticalSpeedOptions()
     if not v_max > opt.v_min:
         raise ValueError(f"v_max = {v_max} m/s must exceed v_min = {opt.v_min} m/s")
     lin = linear_critical_speed(model, opt.v_min, v_max, n=max(10, int((v_max - opt.v_min) / 5) + 1),
-                                neutral=neutral)
+                                neutral=neutral, y_over_q_limit=y_over_q_limit)
     v_lin = lin.v_linear
     note = ""
     top = float(lin.speeds[-1]) if len(lin.speeds) else opt.v_min
-    ended = top < v_max - 1e-9  # no steady state above `top` (a curve far above its balance speed)
+    if math.isfinite(lin.v_derailment):
+        top = max(top, lin.v_derailment - DERAILMENT_TOL)
+    ended = top < v_max - 1e-9  # no admissible steady state above `top` (a curve far above its balance speed)
     if v_start is None and ended and (not math.isfinite(v_lin) or 1.05 * v_lin > top):
         # start where the steady state still exists: above it the vehicle runs in flange contact
         v_start = top
-        note = f"; started at {top:.2f} m/s, the highest speed of the scan with a steady state"
+        note = (f"; started at {top:.2f} m/s, below the steady curving derailment limit {lin.v_derailment:.2f} m/s"
+                if math.isfinite(lin.v_derailment) else
+                f"; started at {top:.2f} m/s, the highest speed of the scan with a steady state")
+    elif v_start is not None and ended and v_start > top:
+        note = f"; started at {top:.2f} m/s instead of {v_start:.2f} m/s: " + (
+            f"the steady curving derailment limit is {lin.v_derailment:.2f} m/s" if math.isfinite(lin.v_derailment)
+            else "no steady state above it")
+        v_start = top
     if v_start is None and not math.isfinite(v_lin):
         res = CriticalSpeedResult(float("nan"), v_lin, method, opt.resolution, status="not_found",
                                   message=f"no linear critical speed in [{opt.v_min:g}, {v_max:g}] m/s to start "
