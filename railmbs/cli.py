@@ -299,6 +299,7 @@ def bifurcation(
     from .plots import plot_bifurcation, plot_branches
     from .stability import CriticalSpeedOptions, linear_critical_speed, nonlinear_critical_speed
     from .stability.bifurcation import bifurcation_diagram
+    from .stability.search import start_speed
 
     route = _route(track)
     if not 0 < v_min < v_max:
@@ -319,8 +320,7 @@ def bifurcation(
             _fail(str(exc))
         lin = linear_critical_speed(model, v_min, v_max, n=max(10, int((v_max - v_min) / speed_step) + 1),
                                     neutral=neutral)
-        start = v_start if v_start is not None else min(1.05 * lin.v_linear, v_max) if lin.v_linear == lin.v_linear \
-            else v_max
+        start = start_speed(lin, v_max, v_start)[0] or v_max
         bar, update = _progress_bar("orbit")
         res = nonlinear_critical_speed(model, "orbit", v_start=start, v_linear=lin.v_linear, options=opt,
                                        progress=update)

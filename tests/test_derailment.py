@@ -93,3 +93,31 @@ def test_linear_scan_ends_where_the_steady_curving_y_over_q_passes_the_limit():
     below = np.concatenate(steady_state(m, lin.v_derailment - DERAILMENT_TOL))
     at = np.concatenate(steady_state(m, lin.v_derailment, state=below))
     assert worst_y_over_q(m, below)[0] <= lim < worst_y_over_q(m, at)[0]
+
+
+def _scan(top: float, v_lin: float | None = None, v_derail: float = float("nan")):
+    from railmbs.stability.linear import HopfPoint, LinearStabilityResult
+
+    speeds = np.linspace(10.0, top, 5)
+    hopf = [HopfPoint(v_lin, 5.0, 1, np.zeros(1), ("a",))] if v_lin is not None else []
+    return LinearStabilityResult(speeds, [np.zeros(0)] * 5, hopf=hopf, v_derailment=v_derail)
+
+
+@pytest.mark.parametrize("top, v_lin, v_derail, v_start, expect, word", [
+    (160.0, 90.0, float("nan"), None, 94.5, ""),                 # whole range scanned: 1.05 v_lin
+    (160.0, 155.0, float("nan"), None, 160.0, ""),               # ... at most v_max
+    (160.0, None, float("nan"), None, None, ""),                 # no Hopf point, no start
+    (160.0, None, float("nan"), 100.0, 100.0, ""),               # a given start is kept
+    (55.0, None, float("nan"), None, 55.0, "steady state"),      # scan ended: start at its top
+    (55.0, 90.0, float("nan"), None, 55.0, "steady state"),      # ... also when 1.05 v_lin lies above it
+    (55.0, 40.0, float("nan"), None, 42.0, ""),                  # ... but not when it lies below
+    (55.0, None, float("nan"), 100.0, 55.0, "instead of 100.00"),  # a given start above the top is capped
+    (55.0, None, 57.0, None, 56.75, "derailment limit 57.00"),   # just below the bisected Y/Q limit
+])
+def test_search_start_speed_rule(top, v_lin, v_derail, v_start, expect, word):
+    from railmbs.stability.search import start_speed
+
+    v, note = start_speed(_scan(top, v_lin, v_derail), 160.0, v_start)
+    assert v == (pytest.approx(expect) if expect is not None else None)
+    assert word in note
+    assert (note == "") == (word == "")

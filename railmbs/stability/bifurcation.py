@@ -10,6 +10,7 @@ import numpy as np
 from ..engine import Model
 from .linear import NEUTRAL, LinearStabilityResult, linear_critical_speed
 from .runs import CriticalSpeedOptions, CriticalSpeedResult, _observed, _Runner, _start_hunting
+from .search import start_speed
 
 
 @dataclass
@@ -36,8 +37,7 @@ def bifurcation_diagram(model: Model, v_min: float, v_max: float, speed_step: fl
     lin = linear_critical_speed(model, v_min, v_max, n=max(10, int((v_max - v_min) / speed_step) + 1),
                                 neutral=neutral)
     opt = options or CriticalSpeedOptions(speed_step=speed_step)
-    if v_start is None:
-        v_start = min(1.05 * lin.v_linear, v_max) if np.isfinite(lin.v_linear) else v_max
+    v_start = start_speed(lin, v_max, v_start)[0] or v_max
     res = CriticalSpeedResult(float("nan"), lin.v_linear, "continuation", speed_step)
     obs = _observed(model, observe)
     runner = _Runner(model, obs, opt, res, progress)

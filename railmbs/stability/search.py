@@ -16,6 +16,35 @@ from .runs import CriticalSpeedOptions, CriticalSpeedResult
 from .shooting import ShootingOptions
 
 
+def start_speed(lin: LinearStabilityResult, v_max: float, v_start: float | None = None) -> tuple[float | None, str]:
+    """Where a search for v_n starts (m/s) after the eigenvalue scan ``lin`` over speeds up to
+    ``v_max`` (m/s), and a note for the result's message ('' when nothing was adjusted).
+
+    The top of the admissible range is the scan's highest speed with a steady state, or just below
+    the steady curving derailment limit (:attr:`LinearStabilityResult.v_derailment`). A given
+    ``v_start`` is kept unless it lies above a top below ``v_max``; without one the search starts at
+    1.05 times the linear critical speed (at most ``v_max``), or at the top when that lies lower or
+    the scan found no linear critical speed below a top that ended the scan; None when there is no
+    start (no Hopf point in a scan that covered the whole range)."""
+    v_lin = lin.v_linear
+    top = float(lin.speeds[-1]) if len(lin.speeds) else float("nan")
+    if math.isfinite(lin.v_derailment):
+        top = max(top, lin.v_derailment - DERAILMENT_TOL) if math.isfinite(top) else lin.v_derailment - DERAILMENT_TOL
+    ended = math.isfinite(top) and top < v_max - 1e-9  # no admissible steady state above `top`
+    why = (f"below the steady curving derailment limit {lin.v_derailment:.2f} m/s" if math.isfinite(lin.v_derailment)
+           else "the highest speed of the scan with a steady state")
+    if v_start is not None:
+        if ended and v_start > top:
+            return top, f"; started at {top:.2f} m/s instead of {v_start:.2f} m/s, {why}"
+        return v_start, ""
+    if ended and (not math.isfinite(v_lin) or 1.05 * v_lin > top):
+        # start where the steady state still exists: above it the vehicle runs in flange contact
+        return top, f"; started at {top:.2f} m/s, {why}"
+    if math.isfinite(v_lin):
+        return min(1.05 * v_lin, v_max), ""
+    return None, ""
+
+
 def critical_speeds(model: Model, method: str = "continuation", v_max: float = 160.0,
                     options: CriticalSpeedOptions | None = None, v_start: float | None = None,
                     neutral: float = 1e-5, orbit_step: float = 2.5e-4, hopf: bool = True, seed_speeds: tuple = (),
@@ -39,22 +68,7 @@ def critical_speeds(model: Model, method: str = "continuation", v_max: float = 1
     lin = linear_critical_speed(model, opt.v_min, v_max, n=max(10, int((v_max - opt.v_min) / 5) + 1),
                                 neutral=neutral, y_over_q_limit=y_over_q_limit)
     v_lin = lin.v_linear
-    note = ""
-    top = float(lin.speeds[-1]) if len(lin.speeds) else opt.v_min
-    if math.isfinite(lin.v_derailment):
-        top = max(top, lin.v_derailment - DERAILMENT_TOL)
-    ended = top < v_max - 1e-9  # no admissible steady state above `top` (a curve far above its balance speed)
-    if v_start is None and ended and (not math.isfinite(v_lin) or 1.05 * v_lin > top):
-        # start where the steady state still exists: above it the vehicle runs in flange contact
-        v_start = top
-        note = (f"; started at {top:.2f} m/s, below the steady curving derailment limit {lin.v_derailment:.2f} m/s"
-                if math.isfinite(lin.v_derailment) else
-                f"; started at {top:.2f} m/s, the highest speed of the scan with a steady state")
-    elif v_start is not None and ended and v_start > top:
-        note = f"; started at {top:.2f} m/s instead of {v_start:.2f} m/s: " + (
-            f"the steady curving derailment limit is {lin.v_derailment:.2f} m/s" if math.isfinite(lin.v_derailment)
-            else "no steady state above it")
-        v_start = top
+    v_start, note = start_speed(lin, v_max, v_start)
     if v_start is None and not math.isfinite(v_lin):
         res = CriticalSpeedResult(float("nan"), v_lin, method, opt.resolution, status="not_found",
                                   message=f"no linear critical speed in [{opt.v_min:g}, {v_max:g}] m/s to start "
