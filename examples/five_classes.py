@@ -24,9 +24,14 @@ from railmbs.study import StudySpec, VehicleCase, five_objects_tracks, run_study
 
 #: our class, its vehicle and builder parameters, options of its own, and the published object it is compared
 #: with; the Y25's friction-locked linear model has no Hopf point, so its search starts at 100 m/s (it hunts at
-#: 6 mm from 90 m/s in 4 s runs)
+#: 6 mm from 90 m/s in 4 s runs). The Cooperrider truck runs twice: on our elastic two-point S1002/UIC60 table
+#: (the default) and on the published model's single-point RSGEO table (G of the published model): near the
+#: track centre our table's second contact point comes and goes at 0.38-0.49 mm, and a curving offset of a few
+#: tenths of a millimetre puts the wheelsets there (docs/ARCHITECTURE.md, "Curves on the elastic two-point table")
 CLASSES = (
     ("passenger bogie (Cooperrider)", "cooperrider:truck", {}, {}, "bogie of the MKIII passenger car (five objects)"),
+    ("passenger bogie (Cooperrider, RSGEO table)", "cooperrider:truck", {"table": "rsgeo", "G": 1.43836e11}, {},
+     "bogie of the MKIII passenger car (five objects)"),
     ("passenger bogie (Manchester 1)", "manchester:bogie", {}, {}, "bogie with averaged parameters (five objects)"),
     ("freight bogie (Y25-type, laden)", "freight:y25_bogie", {}, {"v_start": 100.0},
      "25TN freight bogie (five objects)"),

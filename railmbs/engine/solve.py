@@ -73,7 +73,10 @@ def steady_state(model: Model, speed: float | None = None, position: float | Non
     the contact jump; ``state`` chooses the one reached (e.g. a run's final state). In a transition the result
     is the state the vehicle would keep if the track stayed as it is at ``position``.
 
-    Where Newton's method fails from the starting state and the track stays the same over the next
+    Newton's method iterates to corrections below ``tol`` (m); where the contact tables' kinks stall it
+    (corrections near 1e-7 m that no longer shrink), a state whose last full Newton correction is
+    below :data:`NEWTON_STALL` (1 um) is accepted. Where Newton's method fails from the starting state
+    and the track stays the same over the next
     ``settle`` (s) of running, the vehicle runs that long at constant speed (implicit solver) and
     Newton's method starts again from where it settled; the error names both attempts."""
     model.set_speed(model.speed.v0 if speed is None else speed, 0.0, 0.0, position)
@@ -162,7 +165,7 @@ def _newton(model: Model, q: np.ndarray, v: np.ndarray, tol: float, max_iter: in
     def residual(q, v):
         return (M0 @ accelerations(model, np.concatenate([q, v])))[rows]  # generalised forces
 
-    step = np.inf
+    step = full = np.inf
     r = residual(q, v)
     for _ in range(max_iter):
         _set_state(model, np.concatenate([q, v]))
@@ -170,6 +173,7 @@ def _newton(model: Model, q: np.ndarray, v: np.ndarray, tol: float, max_iter: in
         # F(q + dq, v + dv) ~ F - K dq - D dv
         J = np.hstack([K[np.ix_(rows, f)], D[np.ix_(rows, spins)]])
         d = np.linalg.solve(J, r)
+        full = _correction(d, f.size)  # the whole Newton correction, before any halving
         norm0 = float(np.linalg.norm(r))
         for _halving in range(12):
             q_new, v_new = q.copy(), v.copy()
@@ -180,10 +184,24 @@ def _newton(model: Model, q: np.ndarray, v: np.ndarray, tol: float, max_iter: in
                 break
             d *= 0.5
         q, v, r = q_new, v_new, r_new
-        step = max(float(np.max(np.abs(d[:f.size]))), float(np.max(np.abs(d[f.size:]), initial=0.0)) * 1e-3)
+        step = _correction(d, f.size)
         if step < tol:
             return q, v
-    raise RuntimeError(f"steady state not found in {max_iter} Newton steps (last correction {step:.3g} m)")
+    if full < NEWTON_STALL:
+        # the contact tables' kinks (10 um rows, the faded two-point contact) stop Newton's method short
+        # of ``tol`` with corrections of 1e-7 m: the state is known to better than NEWTON_STALL
+        return q, v
+    raise RuntimeError(f"steady state not found in {max_iter} Newton steps (last correction {step:.3g} m, "
+                       f"last full Newton correction {full:.3g} m, residual {float(np.linalg.norm(r)):.3g} N)")
+
+
+NEWTON_STALL = 1e-6  # m: a steady state whose last full Newton correction is below this is accepted
+
+
+def _correction(d: np.ndarray, nq: int) -> float:
+    """Size of a Newton correction: the largest coordinate change (m, rad) and 1e-3 of the largest
+    spin-rate change (rad/s)."""
+    return max(float(np.max(np.abs(d[:nq]), initial=0.0)), float(np.max(np.abs(d[nq:]), initial=0.0)) * 1e-3)
 
 
 def accelerations(model: Model, state: np.ndarray) -> np.ndarray:
