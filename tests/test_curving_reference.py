@@ -168,3 +168,21 @@ def test_primary_vertical_dampers_damp_the_frame_pitch_mode(cooperrider, curve_l
     print(lin.message)
     assert lin.status == "converged"
     assert lin.v_linear == pytest.approx(curve_linear.v_linear, abs=0.2)  # the damper hardly moves it
+
+
+
+def test_linear_speed_on_a_very_large_radius_tends_to_the_straight_track_one():
+    """R -> infinity must give straight track: at R = 100 km (h = 0.9 mm) the RSGEO truck's curving
+    offset is about r0 l0 / (lambda R) = 0.1 mm, and its linear critical speed lies within 1 % of
+    the straight-track 110.22 m/s. (At R = 10 km it is 103.38 m/s, -6.2 %: the 1 mm offset of this
+    low-conicity table, dr/2y = 0.03, already changes the local conicity; on our own table the
+    default truck falls from 94.00 to 52.77 m/s there, docs/ARCHITECTURE.md.)"""
+    from railmbs.track import parse_track
+    from railmbs.vehicle.loader import load_vehicle
+
+    veh = load_vehicle("cooperrider:truck", table="rsgeo", G=1.43836e11)
+    straight = linear_critical_speed(assemble(veh, 10.0), 10.0, 160.0, n=31).v_linear
+    curve = linear_critical_speed(assemble(veh, 10.0, route=parse_track("curve:R=100000,h=0.0009")), 10.0, 160.0,
+                                  n=31).v_linear
+    print(f"linear critical speed straight {straight:.2f} m/s, R = 100 km {curve:.2f} m/s")
+    assert curve == pytest.approx(straight, rel=0.01)
