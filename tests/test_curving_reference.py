@@ -157,6 +157,25 @@ def test_curve_nonlinear_speed_at_1400_m_on_a_subcritical_branch(curve_1400, lin
 
 
 @pytest.mark.slow
+@pytest.mark.validation  # on demand: 8 continuation runs of 8 s plus confirmations, ~10 min
+def test_route_with_straight_and_transition_gives_the_constant_curve_v_n(cooperrider, curve_continuation):
+    """Route shortening: studies search a constant curve from its stationary curving state. The
+    route the published method runs, straight -> transition -> circular curve (here ST 50 m, a
+    100 m clothoid, then the R = 1800 m curve; 50 m of straight so that the first 8 s run's
+    classification window already lies in the curve), with the same continuation from 40 m/s gives the same
+    v_n: measured 33.375 m/s on the route against 33.38 on the constant curve, with the same branch
+    amplitudes (0.128 mm at 40 m/s, 0.108 at 38, 0.089 at 36, 0.067 mm at 34 m/s)."""
+    from railmbs.track import Straight, Transition
+
+    route = Route((Straight(50.0), Transition(100.0), CircularCurve(1e5, RADIUS, superelevation=H)))
+    m = assemble(cooperrider.truck(table="rsgeo", G=cooperrider.DYTSI_G), 30.0, route=route)
+    res = nonlinear_critical_speed(m, "continuation", v_start=40.0, options=CURVE_OPTIONS)
+    print(f"route: {res.message}; constant curve: {curve_continuation.message}")
+    assert res.status == curve_continuation.status == "converged"
+    assert abs(res.v_nonlinear - curve_continuation.v_nonlinear) <= CURVE_OPTIONS.resolution
+
+
+@pytest.mark.slow
 def test_primary_vertical_dampers_damp_the_frame_pitch_mode(cooperrider, curve_linear):
     """The published model added pitch dampers of unknown size. 2 kN s/m in each primary vertical
     damper is enough: the default neutral band then finds the hunting Hopf point (measured 32.06 m/s
