@@ -93,19 +93,23 @@ def test_curve_nonlinear_speed_within_10_percent_on_a_supercritical_branch(curve
 
 @pytest.mark.slow
 def test_stationary_curving_state_found_after_a_settling_run(cooperrider, curve_truck):
-    """At exactly 2 deg of cant, Newton's method from the bodies lowered onto the rails does not
-    converge (residual about 1e5 N after 30 steps); a 10 s run at constant speed settles the truck
-    and Newton's method converges from there, to the curving state found directly at 52.3 mm."""
+    """At exactly 2 deg of cant, from the bodies lowered onto the rails over the track centre line
+    under them, Newton's method converges directly (until the centre-line start it did not: residual
+    about 1e5 N after 30 steps), to the curving state found at 52.3 mm. Held to 3 steps it fails
+    (last correction 1.6 mm); a 10 s run at constant speed then settles the truck and 3 steps
+    converge from there, to the same state."""
     route = Route((CircularCurve(1e5, RADIUS, cant=math.radians(2.0)),))
     m = assemble(cooperrider.truck(table="rsgeo", G=cooperrider.DYTSI_G), 30.0, route=route, find_equilibrium=False)
-    with pytest.raises(RuntimeError, match="steady state not found"):
-        static_equilibrium(m, settle=0.0)
-    q, v = steady_state(m, state=np.concatenate(static_equilibrium(m)))
     names = [f"truck {p}.y" for p in ("leading wheelset", "trailing wheelset", "frame")]
-    ours = np.array([q[m.index(n)] for n in names])
     ref = np.array([curve_truck.equilibrium[curve_truck.index(n)] for n in names])
-    print("curving state y (mm):", np.round(ours * 1e3, 4), "at 52.3 mm:", np.round(ref * 1e3, 4))
-    assert np.all(ours < -2e-3) and np.abs(ours - ref).max() < 1e-6
+    direct = static_equilibrium(m, settle=0.0)[0]
+    with pytest.raises(RuntimeError, match="steady state not found"):
+        static_equilibrium(m, settle=0.0, max_iter=3)
+    q, v = steady_state(m, state=np.concatenate(static_equilibrium(m, max_iter=3)))
+    for state in (direct, q):
+        ours = np.array([state[m.index(n)] for n in names])
+        print("curving state y (mm):", np.round(ours * 1e3, 4), "at 52.3 mm:", np.round(ref * 1e3, 4))
+        assert np.all(ours < -2e-3) and np.abs(ours - ref).max() < 1e-6
 
 
 @pytest.fixture(scope="module")
