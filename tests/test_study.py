@@ -228,4 +228,6 @@ def test_five_class_example_reads_shapes_and_plots(tmp_path):
     assert cmp.loc[0, "published ST"] == "45.5"
     fc.plot(table, tmp_path / "five.png")
     assert (tmp_path / "five.png").stat().st_size > 10_000
-    assert len(fc.study_spec(quick=False).points()) == 6 * 9 and len(fc.study_spec(quick=True).points()) == 12
+    n = len(fc.CLASSES)  # the five classes, the Cooperrider truck on two contact tables
+    assert n == 7
+    assert len(fc.study_spec(quick=False).points()) == n * 9 and len(fc.study_spec(quick=True).points()) == n * 2
