@@ -45,9 +45,7 @@ def y_over_q(model: Model, state: np.ndarray, t: float = 0.0) -> dict[str, tuple
     q, v = x[:n], x[n:]
     out = {}
     for name, el in model.elements.items():
-        flag = el.out_of_table
-        st = el.evaluate(t, *el.wheelset_state(q, v, model.index(f"{name}.x")))
-        el.out_of_table = flag
+        st = el.observe(t, q, v, model.index(f"{name}.x"))
         out[name] = tuple(float(r) for r in st.y_over_q)
     return out
 

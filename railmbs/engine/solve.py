@@ -474,10 +474,8 @@ def contact_history(model: Model, traj: Trajectory) -> dict:
                                "vertical_right", "y_over_q_left", "y_over_q_right", "angle_left", "angle_right",
                                "rail_y_left", "rail_y_right", "xi_x_left", "xi_x_right", "xi_y_left",
                                "xi_y_right", "spin_left", "spin_right", "force_y")}
-        flag = el.out_of_table
         for k in range(traj.t.size):
-            q, v = traj.q[k], traj.v[k]
-            st = el.evaluate(traj.t[k], *el.wheelset_state(q, v, i0))
+            st = el.observe(traj.t[k], traj.q[k], traj.v[k], i0)
             for j, side in enumerate(("left", "right")):
                 rec[f"normal_{side}"].append(st.normal[j])
                 rec[f"lateral_{side}"].append(st.lateral[j])
@@ -489,6 +487,5 @@ def contact_history(model: Model, traj: Trajectory) -> dict:
                 rec[f"xi_y_{side}"].append(st.creepage[j][1])
                 rec[f"spin_{side}"].append(st.creepage[j][2])
             rec["force_y"].append(st.force[1])
-        el.out_of_table = flag
         out[name] = {k: np.asarray(v) for k, v in rec.items()}
     return out

@@ -588,6 +588,15 @@ class WheelRailElement:
             return y
         return y - self.track(self.speed.distance(t))[0][Y]
 
+    def observe(self, t: float, q, v, i0: int) -> ContactState:
+        """The :class:`ContactState` of the wheelset at time ``t`` (s) from the full coordinate and
+        velocity vectors (``i0``: index of its x coordinate), as an observation: the out-of-table
+        flag of the running simulation is left as it was."""
+        flag = self.out_of_table
+        st = self.evaluate(t, *self.wheelset_state(q, v, i0))
+        self.out_of_table = flag
+        return st
+
     def wheelset_state(self, q, v, i0: int):
         """(disp, rot, vel, angvel) of the wheelset relative to its (flexible) track from the full
         coordinate and velocity vectors; ``i0`` is the index of the wheelset's x coordinate."""

@@ -82,9 +82,9 @@ DERAILMENT_TOL = 0.25  # m/s, resolution of the speed where the steady curving Y
 def _derailment_speed(model: Model, state_at, v_ok: float | None, v_bad: float, limit: float, r_bad: float,
                       wheel: str) -> tuple[float, float, str]:
     """Lowest speed (m/s, to DERAILMENT_TOL) in (v_ok, v_bad] whose steady curving Y/Q passes
-    ``limit`` by bisection from the admissible speed ``v_ok``, with that Y/Q and wheel. Each step solves the
-    steady state from the last admissible one (the scan's warm start); a speed without a steady
-    state counts as beyond the limit."""
+    ``limit`` by bisection from the admissible speed ``v_ok``, with that Y/Q and wheel. The first step
+    takes the scan's ``state_at``, later ones solve the steady state from the last admissible one; a
+    speed without a steady state counts as beyond the limit."""
     if v_ok is None:
         return v_bad, r_bad, wheel
     lo, hi = v_ok, v_bad
@@ -92,8 +92,7 @@ def _derailment_speed(model: Model, state_at, v_ok: float | None, v_bad: float, 
     while hi - lo > DERAILMENT_TOL:
         mid = 0.5 * (lo + hi)
         try:
-            x = steady_state(model, mid, state=x_ok) if x_ok is not None else state_at(mid)
-            x = np.concatenate(x) if isinstance(x, tuple) else x
+            x = state_at(mid) if x_ok is None else np.concatenate(steady_state(model, mid, state=x_ok))
             r, w = worst_y_over_q(model, x)
         except RuntimeError:
             r, w = np.inf, wheel
@@ -142,7 +141,7 @@ def linear_critical_speed(model: Model, v_min: float = 5.0, v_max: float = 150.0
             warm["x"] = np.concatenate([q, v])
             return warm["x"]
 
-    checked = y_over_q_limit is not None and model.track_is_curved()
+    checked = y_over_q_limit is not None and model.track_is_curved()  # then state_at is set (curve)
     last = {"x": None}
 
     def eig(V):
@@ -150,18 +149,12 @@ def linear_critical_speed(model: Model, v_min: float = 5.0, v_max: float = 150.0
         last["x"] = st
         return linearise(model, state=st, speed=V)
 
-    def yq(V):
-        """Largest Y/Q of the steady curving state at V (the state of the last eig or solved here)."""
-        if last["x"] is None:
-            last["x"] = state_at(V)
-        return worst_y_over_q(model, last["x"])
-
     speeds, lms, lost, ratios, v_derail = [], [], "", [], float("nan")
     for V in np.linspace(v_min, v_max, n):
         try:
             lm = eig(V)
             if checked:
-                r, wheel = yq(V)
+                r, wheel = worst_y_over_q(model, last["x"])  # of the steady curving state just linearised
                 if r > y_over_q_limit:
                     v_derail, r, wheel = _derailment_speed(model, state_at, speeds[-1] if speeds else None, V,
                                                            y_over_q_limit, r, wheel)

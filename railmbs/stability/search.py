@@ -52,7 +52,8 @@ def critical_speeds(model: Model, method: str = "continuation", v_max: float = 1
                     y_over_q_limit: float | None = NADAL_LIMIT) -> tuple[LinearStabilityResult, CriticalSpeedResult]:
     """Linear critical speed by eigenvalues on [``options.v_min``, ``v_max``] (m/s; a speed every
     5 m/s, at least 10), then v_n by ``method`` from ``v_start`` (m/s; default 1.05 times the linear
-    critical speed). ``neutral`` (1/s): see :func:`linear_critical_speed`; ``orbit_step`` (s),
+    critical speed, at most ``v_max``; the rule is :func:`start_speed`). ``neutral`` (1/s): see
+    :func:`linear_critical_speed`; ``orbit_step`` (s),
     ``hopf`` (switch onto the branch at the Hopf point), ``seed_speeds`` (m/s) and ``workers``: the
     orbit method's options. Where the scan found no steady state above some speed (a curve far above
     its balance speed) and the linear critical speed lies above it or was not found, the search
@@ -69,15 +70,14 @@ def critical_speeds(model: Model, method: str = "continuation", v_max: float = 1
                                 neutral=neutral, y_over_q_limit=y_over_q_limit)
     v_lin = lin.v_linear
     v_start, note = start_speed(lin, v_max, v_start)
-    if v_start is None and not math.isfinite(v_lin):
+    if v_start is None:  # no Hopf point in a scan over the whole range, and no v_start given
         res = CriticalSpeedResult(float("nan"), v_lin, method, opt.resolution, status="not_found",
                                   message=f"no linear critical speed in [{opt.v_min:g}, {v_max:g}] m/s to start "
                                           f"above ({lin.message}); give v_start")
         return lin, res
     orbit_opt = None
     if method == "orbit":
-        v0 = v_start if v_start is not None else 1.05 * v_lin
-        orbit_opt = replace(orbit_options_from(opt, v0, v_lin if hopf and math.isfinite(v_lin) else None, v_max),
+        orbit_opt = replace(orbit_options_from(opt, v_start, v_lin if hopf and math.isfinite(v_lin) else None, v_max),
                             shooting=ShootingOptions(step=orbit_step, workers=workers), seed_speeds=tuple(seed_speeds))
     res = nonlinear_critical_speed(model, method, v_start=v_start, v_linear=v_lin, options=opt, progress=progress,
                                    orbit=orbit_opt)
