@@ -106,11 +106,22 @@ def _creep(law: str, G: float, nu: float, mu: float) -> CreepLawSpec:
     return CreepLawSpec(law=law, G=G, nu=nu, mu=mu)
 
 
-def _truck_elements(tag: str, x_frame: float, upper: str, d_vertical: float = D4):
+GYROSCOPIC = {"physical": None, "dytsi": I_WS[1] - I_WS[2]}  # kg m^2, Wheelset.gyroscopic_inertia (§3.1)
+
+
+def _gyroscopic_inertia(gyroscopic: str) -> float | None:
+    if gyroscopic not in GYROSCOPIC:
+        raise ValueError(f"gyroscopic must be 'physical' (couple Iy Omega = 80 kg m^2 times Omega) or 'dytsi' "
+                         f"(the code's (Iy - Iz) Omega = -598 kg m^2 times Omega, sheet §3.1), got {gyroscopic!r}")
+    return GYROSCOPIC[gyroscopic]
+
+
+def _truck_elements(tag: str, x_frame: float, upper: str, d_vertical: float = D4, gyroscopic: str = "physical"):
     """Frame, wheelsets, primary elements (§2.1) and secondary elements (§2.2) of one truck.
 
     ``upper`` is the car body's name, or ``"ground"`` for a car body held fixed; ``d_vertical``
-    (N s/m): each primary vertical damper (the sheet's D4 = 0)."""
+    (N s/m): each primary vertical damper (the sheet's D4 = 0); ``gyroscopic``: see :func:`truck`."""
+    gyro = _gyroscopic_inertia(gyroscopic)
     if d_vertical < 0:
         raise ValueError(f"primary_vertical_damping must be zero or positive (N s/m), got {d_vertical}")
     frame = BogieFrame(f"{tag} frame", M_FRAME, I_FRAME, (x_frame, 0.0, Z_FRAME),
@@ -119,7 +130,7 @@ def _truck_elements(tag: str, x_frame: float, upper: str, d_vertical: float = D4
     for sigma, wtag in ((1.0, "leading"), (-1.0, "trailing")):
         xw = x_frame + sigma * U2
         ws = Wheelset(f"{tag} {wtag} wheelset", M_WS, I_WS, (xw, 0.0, R0), free=("y", "z", "roll", "pitch", "yaw"),
-                      r0=R0)
+                      r0=R0, gyroscopic_inertia=gyro)
         wheelsets.append(ws)
         for side, s in (("left", 1.0), ("right", -1.0)):
             elements += [
@@ -163,7 +174,7 @@ def _table(table: str, table_dy: float, nu: float, smoothing: float = 0.0, penet
 def truck(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU, table_dy: float = 1e-5,
           normal: str = "elastic", two_point: bool = True, table: str = "railmbs",
           primary_vertical_damping: float = D4, smoothing: float = 0.0, penetration: str = "hertz",
-          contact_damping: float = CONTACT_DAMPING, fade: float = FADE) -> VehicleSpec:
+          contact_damping: float = CONTACT_DAMPING, fade: float = FADE, gyroscopic: str = "physical") -> VehicleSpec:
     """The Cooperrider truck alone under a car body held fixed (sheet §5); frame centre at x = 0.
 
     ``table="rsgeo"`` uses the published model's RSGEO table (single-point contact).
@@ -180,8 +191,11 @@ def truck(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = M
     normal damping of elastic contact (:class:`~railmbs.vehicle.TableContact`); the sheet's
     normal law has none (§3.3). ``fade`` (m/m): how fast a second contact point our two-point table
     loses fades out (:class:`~railmbs.vehicle.TableContact`); a regularisation, and results that
-    depend on it are model uncertainty (docs/ARCHITECTURE.md)."""
-    frame, wheelsets, elements = _truck_elements("truck", 0.0, "ground", primary_vertical_damping)
+    depend on it are model uncertainty (docs/ARCHITECTURE.md). ``gyroscopic``: the wheelsets'
+    gyroscopic couple of the nominal spin Omega; ``"physical"`` (default) +Iy Omega psidot in roll and
+    -Iy Omega phidot in yaw (Iy = 80 kg m^2), ``"dytsi"`` the code's (Iy - Iz) Omega psidot and
+    (Ix - Iy) Omega phidot (sheet §3.1, §6 item 5), i.e. -598 kg m^2 in place of Iy."""
+    frame, wheelsets, elements = _truck_elements("truck", 0.0, "ground", primary_vertical_damping, gyroscopic)
     contact = TableContact(_table(table, table_dy, nu, smoothing, penetration), E=E_STEEL, nu=nu,
                            two_point=two_point, damping=contact_damping, fade=fade)
     wheel_load = (2 * F_PRIM + M_WS * G_ACC) / 2  # 66 602.3 N (§2.3)
@@ -191,17 +205,26 @@ def truck(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = M
 
 def car(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU, table_dy: float = 1e-5,
         normal: str = "elastic", table: str = "railmbs", smoothing: float = 0.0,
-        penetration: str = "hertz", contact_damping: float = CONTACT_DAMPING, fade: float = FADE) -> VehicleSpec:
+        penetration: str = "hertz", contact_damping: float = CONTACT_DAMPING, fade: float = FADE,
+        gyroscopic: str = "physical", body_pitch_inertia: float = I_CAR[1], body: str = "free") -> VehicleSpec:
     """The four-axle Cooperrider car: car body on two trucks at x = +-7.5 m.
 
     ``table="rsgeo"`` uses the published model's RSGEO table (single-point contact); ``smoothing``
-    (m), ``penetration``, ``contact_damping`` (N s/m), ``fade`` (m/m) as for :func:`truck`."""
-    body = CarBody("car body", M_CAR, I_CAR, (0.0, 0.0, Z_CAR), free=("y", "z", "roll", "pitch", "yaw"))
-    f1, w1, e1 = _truck_elements("leading", U1, body.name)
-    f2, w2, e2 = _truck_elements("trailing", -U1, body.name)
+    (m), ``penetration``, ``contact_damping`` (N s/m), ``fade`` (m/m), ``gyroscopic`` as for
+    :func:`truck`. ``body_pitch_inertia`` (kg m^2): the car body's Iy; the sheet's 5.0e5, while
+    DYTSI's code divides the body's pitch moment by Ix = 2.80e5 (sheet §1, §6 item 2).
+    ``body="held"`` holds the car body at its nominal position: the two trucks are then two copies
+    of :func:`truck` (a reduction the model must pass)."""
+    if body not in ("free", "held"):
+        raise ValueError(f"body must be 'free' or 'held', got {body!r}")
+    inertia = (I_CAR[0], body_pitch_inertia, I_CAR[2])
+    free = ("y", "z", "roll", "pitch", "yaw") if body == "free" else ()
+    carbody = CarBody("car body", M_CAR, inertia, (0.0, 0.0, Z_CAR), free=free)
+    f1, w1, e1 = _truck_elements("leading", U1, carbody.name, gyroscopic=gyroscopic)
+    f2, w2, e2 = _truck_elements("trailing", -U1, carbody.name, gyroscopic=gyroscopic)
     contact = TableContact(_table(table, table_dy, nu, smoothing, penetration), E=E_STEEL, nu=nu,
                            damping=contact_damping, fade=fade)
-    return VehicleSpec("Cooperrider car", (body, f1, *w1, f2, *w2), tuple(e1 + e2), contact, _creep(law, G, nu, mu),
+    return VehicleSpec("Cooperrider car", (carbody, f1, *w1, f2, *w2), tuple(e1 + e2), contact, _creep(law, G, nu, mu),
                        normal=normal)
 
 

@@ -239,7 +239,7 @@ class WheelRailElement:
 
     def __post_init__(self) -> None:
         ws = self.wheelset
-        self._Iy = ws.inertia[1]
+        self._Iy = ws.inertia[1] if ws.gyroscopic_inertia is None else ws.gyroscopic_inertia
         self._load_factor = 1.0
         if isinstance(self.contact, ConicalContact):
             self.r_centre = ws.r0

@@ -82,13 +82,21 @@ class RigidBodySpec:
 @dataclass(frozen=True)
 class Wheelset(RigidBodySpec):
     """A wheelset; ``r0`` (m) is its nominal rolling radius (axle height above the top of rail).
-    Its ``pitch`` coordinate is the spin perturbation. Default free coordinates: y, z, roll, pitch, yaw."""
+    Its ``pitch`` coordinate is the spin perturbation. Default free coordinates: y, z, roll, pitch, yaw.
+
+    ``gyroscopic_inertia`` (kg m^2): the inertia J in the gyroscopic couple of the nominal spin Omega,
+    +J Omega (yaw rate) in roll and -J Omega (roll rate) in yaw. ``None`` (default): the spin inertia
+    Iy, the physical couple. A model that writes the couple differently (DYTSI's Cooperrider code:
+    (Iy - Iz) in roll and (Ix - Iy) in yaw, i.e. J = Iy - Iz for an axisymmetric wheelset) sets it."""
 
     r0: float = 0.46
+    gyroscopic_inertia: float | None = None
 
     def __post_init__(self) -> None:
         super().__post_init__()
         _finite(f"{self.name}.r0", self.r0, "m", positive=True)
+        if self.gyroscopic_inertia is not None:
+            _finite(f"{self.name}.gyroscopic_inertia", self.gyroscopic_inertia, "kg m^2")
         if not 0.1 < self.r0 < 1.0:
             raise SpecError(f"{self.name}.r0 must be given in m (0.1-1.0), got {self.r0}")
 
