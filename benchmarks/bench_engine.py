@@ -115,7 +115,7 @@ def main() -> None:
     print(f"  scipy RK45 on the numpy reference: {T_END / t_sp:8.2f} sim-s/wall-s ({sol.nfev} RHS evaluations)")
     print(f"  ratio Exudyn / scipy: {t_sp / t_exu:.2f}")
     for normal in ("elastic", "kinematic"):
-        mt = assemble(cr.truck(table_dy=2e-5, normal=normal), V)
+        mt = assemble(cr.truck(table="railmbs", G=cr.G_PHYSICAL, table_dy=2e-5, normal=normal), V)
         calls = count_calls(mt)
         x0 = mt.disturbed_state(**{"truck leading wheelset__y": 1e-3})
         t0 = time.perf_counter()

@@ -25,7 +25,7 @@ V = 40.0
 
 def run(route: Route | None, length: float) -> tuple[float, str]:
     coop = load_script(Path(__file__).parents[1] / "vehicles" / "cooperrider.py")
-    model = assemble(coop.truck(normal="kinematic", table_dy=1e-4), V, route=route)
+    model = assemble(coop.truck(table="railmbs", G=coop.G_PHYSICAL, normal="kinematic", table_dy=1e-4), V, route=route)
     t0 = time.perf_counter()
     tr = simulate(model, length / V, output_step=0.05)
     return time.perf_counter() - t0, tr.status

@@ -29,7 +29,7 @@ def main(speed: float = 30.0, radius: float = 1800.0, cant_deg: float = 2.0, out
     print(f"R = {radius:g} m, h = {h * 1e3:.1f} mm: cant deficiency {cant_deficiency(radius, speed, h) * 1e3:.1f} mm "
           f"at {speed:g} m/s")
     vehicle = load_vehicle(str(HERE.parent / "vehicles" / "cooperrider.py") + ":truck", normal="kinematic",
-                           table_dy=1e-4)
+                           table="railmbs", G=2.1e11 / (2 * 1.27), table_dy=1e-4)  # our table, shear modulus
     model = assemble(vehicle, speed, route=route)
     tr = simulate(model, t_end, output_step=0.01)
     print(f"run: {tr.status}, {tr.position[-1]:.0f} m travelled")

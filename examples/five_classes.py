@@ -24,17 +24,18 @@ from railmbs.study import StudySpec, VehicleCase, five_objects_tracks, run_study
 
 #: our class, its vehicle and builder parameters, options of its own, and the published object it is compared
 #: with; the Y25's friction-locked linear model has no Hopf point, so its search starts at 100 m/s (it hunts at
-#: 6 mm from 90 m/s in 4 s runs). The Cooperrider truck runs twice: on our elastic two-point S1002/UIC60 table
-#: (the default) and on the published model's single-point RSGEO table (G of the published model): near the
-#: track centre our table's second contact point comes and goes at 0.38-0.49 mm, and a curving offset of a few
-#: tenths of a millimetre puts the wheelsets there (docs/ARCHITECTURE.md, "Curves on the elastic two-point table").
-#: The RSGEO row uses the curve options validated at R = 1800 m (33.38 m/s against the published 33.0;
-#: tests/test_curving_reference.py): curving limit cycles of 0.07-0.13 mm count as hunting
+#: 6 mm from 90 m/s in 4 s runs). The Cooperrider truck runs twice: as the published model (its default: the
+#: single-point RSGEO table and the code's G) and on our elastic two-point S1002/UIC60 table with the shear
+#: modulus: near the track centre our table's second contact point comes and goes at 0.38-0.49 mm, and a curving
+#: offset of a few tenths of a millimetre puts the wheelsets there (docs/ARCHITECTURE.md, "Curves on the elastic
+#: two-point table"). The published-model row uses the curve options validated at R = 1800 m (33.38 m/s against
+#: the published 33.0; tests/test_curving_reference.py): curving limit cycles of 0.07-0.13 mm count as hunting
 CLASSES = (
-    ("passenger bogie (Cooperrider)", "cooperrider:truck", {}, {}, "bogie of the MKIII passenger car (five objects)"),
-    ("passenger bogie (Cooperrider, RSGEO table)", "cooperrider:truck", {"table": "rsgeo", "G": 1.43836e11},
+    ("passenger bogie (Cooperrider)", "cooperrider:truck", {},
      {"decay_threshold": 1e-6, "t_run": 8.0, "confirm_runs": 1, "speed_step": 2.0},
      "bogie of the MKIII passenger car (five objects)"),
+    ("passenger bogie (Cooperrider, our S1002/UIC60 table)", "cooperrider:truck",
+     {"table": "railmbs", "G": 82677165354.3307}, {}, "bogie of the MKIII passenger car (five objects)"),
     ("passenger bogie (Manchester 1)", "manchester:bogie", {}, {}, "bogie with averaged parameters (five objects)"),
     ("freight bogie (Y25-type, laden)", "freight:y25_bogie", {}, {"v_start": 100.0},
      "25TN freight bogie (five objects)"),

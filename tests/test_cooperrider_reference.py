@@ -30,7 +30,7 @@ V_N_REF = 53.97
 
 @pytest.fixture(scope="module")
 def truck(cooperrider):
-    return assemble(cooperrider.truck(table_dy=2e-5, two_point=False), 50.0)
+    return assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=2e-5, two_point=False), 50.0)
 
 
 def _band_growth(model, V, lo=8.5, hi=30.0):

@@ -169,7 +169,7 @@ def test_cooperrider_truck_settles_in_a_curve_after_the_transition(cooperrider):
     30 m/s entering a curve R = 1800 m with 2 deg cant (True's case) through a 60 m clothoid: the
     motion in the curve decays onto a stationary curving state that is an equilibrium of the model.
     (On our table, with its contact jump 0.2 mm off centre, a small oscillation persists at 30 m/s.)"""
-    veh = cooperrider.truck(normal="kinematic", table_dy=1e-4, table="rsgeo")
+    veh = cooperrider.truck(normal="kinematic", table_dy=1e-4, table="rsgeo", G=cooperrider.G_PHYSICAL)
     h = 1.5 * math.sin(math.radians(2.0))
     route = Route((Straight(20.0), Transition(60.0), CircularCurve(500.0, 1800.0, h)))
     m = assemble(veh, 30.0, route=route)

@@ -185,7 +185,7 @@ def test_primary_vertical_dampers_damp_the_frame_pitch_mode(cooperrider, curve_l
     damper is enough: the default neutral band then finds the hunting Hopf point (measured 32.06 m/s
     against 32.09 without dampers and neutral = 0.01 1/s)."""
     with pytest.raises(ValueError, match=r"primary_vertical_damping.*N s/m"):
-        cooperrider.truck(primary_vertical_damping=-1.0)
+        cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, primary_vertical_damping=-1.0)
     m = truck_in_curve(cooperrider, RADIUS, primary_vertical_damping=2e3)
     lin = linear_critical_speed(m, 25.0, 60.0, n=15)
     print(lin.message)

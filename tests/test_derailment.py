@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from railmbs.vehicles.cooperrider import G_PHYSICAL
 
 from railmbs.engine import assemble
 from railmbs.engine.derailment import NADAL_LIMIT, nadal_limit, worst_y_over_q
@@ -80,7 +81,8 @@ def test_linear_scan_ends_where_the_steady_curving_y_over_q_passes_the_limit():
     35 m/s (0.147 at 65 m/s, 0.172 at 70 m/s in the scan); with a limit of 0.16 the scan must end
     between them, the bisected speed within DERAILMENT_TOL of the crossing: admissible just below,
     over the limit at it."""
-    m = assemble(load_vehicle("cooperrider:truck"), 40.0, route=parse_track("curve:R=600,h=0.15"))
+    m = assemble(load_vehicle("cooperrider:truck", table="railmbs", G=G_PHYSICAL), 40.0,
+                 route=parse_track("curve:R=600,h=0.15"))
     lim = 0.16
     lin = linear_critical_speed(m, 40.0, 100.0, n=13, y_over_q_limit=lim)
     print(lin.message, lin.v_derailment, lin.y_over_q)

@@ -76,7 +76,7 @@ def test_longitudinal_creepage_is_the_rolling_radius_difference(cooperrider, nor
     the table's rolling radius r(y), for our table and the RSGEO one. (Quasi-static contact once missed
     the roll of the spin axis, which reversed the sign on the RSGEO table.)"""
     for table in ("railmbs", "rsgeo"):
-        m = assemble(cooperrider.truck(table=table, normal=normal, table_dy=TABLE_DY), 50.0)
+        m = assemble(cooperrider.truck(table=table, normal=normal, table_dy=TABLE_DY, G=cooperrider.G_PHYSICAL), 50.0)
         el = next(iter(m.elements.values()))
         t = el.contact.table
         for y in (-4e-3, -1e-3, 1e-3, 2.5e-3, 4e-3):
@@ -104,7 +104,7 @@ def test_disturbance_decays_at_low_speed_but_not_below_the_linear_critical_speed
 def test_linearisation_contains_the_wheel_rail_forces(cooperrider):
     """Exudyn's linearisation against a finite-difference Jacobian of the full right-hand side
     (accelerations computed by Exudyn with the connector user functions) at the truck's steady state."""
-    m = assemble(cooperrider.truck(table_dy=TABLE_DY), 50.0)
+    m = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=TABLE_DY), 50.0)
     lm = linearise(m, speed=50.0)
     x0 = m.state_vector()
     n, f = m.n_coordinates, m.free
@@ -126,7 +126,7 @@ def test_linearisation_contains_the_wheel_rail_forces(cooperrider):
 
 
 def test_full_car_static_wheel_loads_equal_the_weight_distribution(cooperrider):
-    m = assemble(cooperrider.car(table_dy=TABLE_DY), 50.0)
+    m = assemble(cooperrider.car(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=TABLE_DY), 50.0)
     x = m.state_vector()
     loads = []
     for name, el in m.elements.items():
@@ -141,7 +141,7 @@ def test_full_car_static_wheel_loads_equal_the_weight_distribution(cooperrider):
 
 
 def test_truck_steady_state_is_an_equilibrium(cooperrider):
-    m = assemble(cooperrider.truck(table_dy=TABLE_DY), 50.0)
+    m = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=TABLE_DY), 50.0)
     acc = accelerations(m, m.state_vector())
     assert np.max(np.abs(acc[m.free])) < 1e-5
     # the centred wheelsets sink by the Hertz approach below rigid contact
@@ -209,7 +209,7 @@ def test_full_car_body_bounce_and_pitch_match_the_suspension_chain(cooperrider):
     and the frames' antisymmetric bounce. Assembly errors (a missing spring, a wrong lever arm, a
     wrong inertia) move these by far more than the tolerance."""
     cr = cooperrider
-    m = assemble(cr.car(table_dy=TABLE_DY), 20.0)
+    m = assemble(cr.car(table="railmbs", G=cr.G_PHYSICAL, table_dy=TABLE_DY), 20.0)
     ev = linearise(m, speed=20.0).eigenvalues
     ks, cs, kp = 4 * cr.K5, 4 * cr.D1, 8 * cr.K3  # whole car
     bounce = _chain_eigenvalues(cr.M_CAR, 2 * cr.M_FRAME, ks, cs, kp)
@@ -233,7 +233,7 @@ def test_full_car_body_bounce_and_pitch_match_the_suspension_chain(cooperrider):
 def _wheel_loads_across(cooperrider, fade: float, ys: np.ndarray) -> np.ndarray:
     """Track-vertical force on each wheel of the truck's leading wheelset (N) held at each lateral
     displacement of ``ys`` (m) at its rigid-contact height and roll plus the static sink."""
-    m = assemble(cooperrider.truck(table_dy=1e-5, fade=fade), 50.0)
+    m = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=1e-5, fade=fade), 50.0)
     name = "truck leading wheelset"
     el, i, n = m.elements[name], m.index(f"{name}.x"), m.n_coordinates
     x = m.state_vector()

@@ -64,7 +64,7 @@ def test_vertical_track_mass_carries_the_wheel_loads(cooperrider):
     a vertical mass with quasi-static normal forces is refused."""
     kv = 1e8
     ft = FlexibleTrack(200.0, 4e7, 2e5, 300.0, kv, 5e5)
-    veh = cooperrider.truck(normal="elastic", table_dy=1e-4)
+    veh = cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, normal="elastic", table_dy=1e-4)
     m = assemble(veh, 30.0, route=Route.straight(flexible=ft))
     assert m.n_coordinates == 18 + 2 + 4  # bodies, two spin coordinates, two track masses per wheelset
     x = m.state_vector()
@@ -77,4 +77,5 @@ def test_vertical_track_mass_carries_the_wheel_loads(cooperrider):
     tr = simulate(m, 0.2)
     assert tr.success
     with pytest.raises(ValueError, match="vertical track mass needs elastic normal contact"):
-        assemble(cooperrider.truck(normal="kinematic", table_dy=1e-4), 30.0, route=Route.straight(flexible=ft))
+        assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, normal="kinematic", table_dy=1e-4), 30.0,
+                 route=Route.straight(flexible=ft))

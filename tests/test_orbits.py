@@ -253,7 +253,7 @@ def test_default_truck_orbit_converges_on_the_two_point_table(cooperrider):
     0.03 for state changes of 0.2 um: the 85 kN force jump at y = 0.49 mm); measured with the fade:
     residuals 0.026, 5.5e-3, 1.4e-3, 3e-6, 5e-11. Its multipliers are not reliable at this step
     (monodromy error 0.17-0.24 at 2.5e-4 s, 0.05 at 1.25e-4 s; see docs/ARCHITECTURE.md)."""
-    model = assemble(cooperrider.truck(), 80.0)
+    model = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL), 80.0)
     prob, p = _orbit(model, 80.0, 4e-3, 2.5e-4, t_seed=12.0)
     print(f"orbit: T {p.period:.6f} s, amplitude {p.amplitude * 1e3:.4f} mm, Newton {p.newton}, monodromy error "
           f"{p.monodromy_error:.3g}, kink {p.kink:.2g}")
@@ -524,7 +524,7 @@ def test_default_truck_fold_by_orbits_is_bracketed_by_48_s_holds(cooperrider):
     continuation with 10 s runs and 20 s sustained: stable at 64.06, none at 63.98 m/s."""
     from railmbs.engine.flow import flow
 
-    model = assemble(cooperrider.truck(), 80.0)
+    model = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL), 80.0)
     step = 1.25e-4
     opt = OrbitOptions(seed_speeds=(80.0,), seed_amplitudes=(4e-3,), seed_time=6.0, v_min=40.0, v_max=100.0,
                        shooting=ShootingOptions(step=step))

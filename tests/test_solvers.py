@@ -49,7 +49,7 @@ def test_implicit_solver_keeps_the_stationary_curving_state():
 def test_implicit_solver_matches_dopri5_on_the_hunting_cooperrider_truck(cooperrider):
     """S1002/UIC60 truck, elastic contact, 70 m/s, 3 mm disturbance of the leading wheelset: the
     oscillation envelope over 0.5-1.0 s with a 2.5e-4 s implicit step agrees with DOPRI5 (rtol 1e-6)."""
-    m = assemble(cooperrider.truck(table_dy=2e-5, two_point=False), 70.0)
+    m = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=2e-5, two_point=False), 70.0)
     x0 = m.disturbed_state(**{"truck leading wheelset__y": 3e-3})
     env = {}
     for solver, h in (("dopri5", 0.01), ("implicit", 2.5e-4)):

@@ -158,7 +158,7 @@ def test_rsgeo_table_for_the_engine_reproduces_its_ellipses_and_geometry():
 
 def test_unknown_cooperrider_table_is_refused(cooperrider):
     with pytest.raises(ValueError, match="table must be"):
-        cooperrider.truck(table="kik")
+        cooperrider.truck(table="kik", G=cooperrider.G_PHYSICAL)
 
 
 def test_smoothing_removes_the_rsgeo_jumps_and_row_noise():
@@ -253,9 +253,9 @@ def test_dytsi_reading_of_the_rsgeo_penetration_column(cooperrider):
     assert np.median(s[root]) > 1.8
     assert s[t.y.size // 2] == pytest.approx(1.0, abs=1e-3)  # centred: both readings agree
     with pytest.raises(ValueError, match="penetration"):
-        cooperrider.truck(table="rsgeo", penetration="file")
+        cooperrider.truck(table="rsgeo", penetration="file", G=cooperrider.G_PHYSICAL)
     with pytest.raises(ValueError, match="table='rsgeo'"):
-        cooperrider.truck(penetration="column")
+        cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, penetration="column")
 
 
 def test_smoothing_keeps_the_rows_without_a_second_point(cooperrider):

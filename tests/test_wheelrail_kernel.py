@@ -44,7 +44,8 @@ def _worst(el, t: float = 0.0, n: int = 400, **kw) -> tuple[float, int]:
 @pytest.mark.parametrize("law", ["she", "kalker", "vermeulen_johnson", "polach"])
 @pytest.mark.parametrize("normal", ["elastic", "kinematic"])
 def test_kernel_matches_python_reference_on_the_truck(cooperrider, law, normal):
-    m = assemble(cooperrider.truck(law=law, table_dy=2e-5, normal=normal), 70.0)
+    m = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, law=law, table_dy=2e-5, normal=normal),
+                 70.0)
     el = next(iter(m.elements.values()))
     assert el._kernel_params is not None
     worst, contacts = _worst(el)
@@ -53,7 +54,7 @@ def test_kernel_matches_python_reference_on_the_truck(cooperrider, law, normal):
 
 
 def test_kernel_covers_polach_options_and_linear_creep_on_a_table(cooperrider):
-    spec = cooperrider.truck(table_dy=2e-5)
+    spec = cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=2e-5)
     for creep in (CreepLawSpec("polach", mu=0.3, options={"kA": 0.6, "kS": 0.3, "A_fric": 0.4, "B_fric": 0.6,
                                                             "speed": 70.0}),
                   LinearCreep(1e7, 9e6, 1.2e3, 15.0)):
@@ -63,7 +64,8 @@ def test_kernel_covers_polach_options_and_linear_creep_on_a_table(cooperrider):
 
 
 def test_kernel_on_a_canted_curve_and_out_of_table(cooperrider):
-    m = assemble(cooperrider.truck(table_dy=2e-5), 40.0, route=Route.constant_curve(600.0, 0.1))
+    m = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=2e-5), 40.0,
+                 route=Route.constant_curve(600.0, 0.1))
     el = next(iter(m.elements.values()))
     assert el.track is not None
     assert _worst(el, t=0.3)[0] < 1e-11
@@ -80,13 +82,13 @@ def test_kernel_conical_wheelset_and_fastsim_stays_on_python(cooperrider):
     el = next(iter(assemble(veh, 50.0).elements.values()))
     assert el._kernel_params is not None
     assert _worst(el)[0] < 1e-11
-    m = assemble(cooperrider.truck(law="fastsim", table_dy=2e-5), 70.0)
+    m = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, law="fastsim", table_dy=2e-5), 70.0)
     assert next(iter(m.elements.values()))._kernel_params is None
 
 
 def test_simulation_with_and_without_kernel_agree(cooperrider):
     """A 0.3 s hunting run of the truck: the same trajectory from both paths (DOPRI5, rtol 1e-8)."""
-    m = assemble(cooperrider.truck(table_dy=2e-5), 70.0)
+    m = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=2e-5), 70.0)
     x0 = m.disturbed_state(**{"truck leading wheelset__y": 3e-3})
     fast = simulate(m, 0.3, x0, speed=70.0, rtol=1e-8, atol=1e-10, output_step=0.01)
     for el in m.elements.values():
@@ -111,7 +113,7 @@ def test_compiled_generalised_forces_match_the_python_path(cooperrider, flexible
     if flexible is not None:
         ft = FlexibleTrack(200.0, 4e7, 2e5, *((300.0, 1e8, 5e5) if flexible == "both" else (None, None, None)))
         route = Route.straight(flexible=ft)
-    m = assemble(cooperrider.truck(table_dy=2e-5), 70.0, route=route)
+    m = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=2e-5), 70.0, route=route)
     el = next(iter(m.elements.values()))
     assert el.spin_dofs == 1 and el.track_dofs == {None: 0, "lateral": 1, "both": 2}[flexible]
     n = 7 + el.track_dofs

@@ -15,9 +15,15 @@ Named vehicles (``railmbs critical vehicles/cooperrider.py:truck``):
 * ``wickens_a``, ``wickens_b``: the elastically restrained conical wheelsets of the closed-form cases
   (../shared/references/closed_forms.md); ``wickens_a_flanged``: case A with a flange stop.
 
-Creep constants are parameters. Their defaults are physical: G = E / (2 (1 + nu)) with E = 2.1e11 Pa
-and nu = 0.27 (sheet §3.5), i.e. 8.27e10 Pa, and mu = 0.15 as in the sheet. The source code used
-G = E / (2 (1 - nu)) = 1.438e11 Pa; pass ``G=DYTSI_G`` to reproduce that choice.
+The ``truck`` and the ``car`` are by default **the published model**: Kik's RSGEO table of the
+DYTSI code (``table="rsgeo"``) and the code's creep modulus G = E / (2 (1 - nu)) = 1.438e11 Pa
+(``G=DYTSI_G``, sheet §3.5), with which the published critical speeds were computed. Named
+options give the others: ``table="railmbs"`` our own S1002/UIC60 1:40 table (gauge 1435 mm,
+flange-back spacing 1360 mm, two-point elastic contact), whose near-centre contact has a far higher
+conicity than the RSGEO table (docs/ARCHITECTURE.md, "The two contact tables"), and
+``G=G_PHYSICAL`` the shear modulus E / (2 (1 + nu)) = 8.27e10 Pa (E = 2.1e11 Pa, nu = 0.27). The
+``wheelset`` and ``lateral_truck`` keep our table and the physical G (they are for trying the
+tools and for the closed-form and independent-solver checks). mu = 0.15 as in the sheet.
 """
 
 from __future__ import annotations
@@ -94,11 +100,15 @@ def rsgeo_table(nu: float = NU, penetration: str = "hertz"):
     return rsgeo_contact_table(read_rsgeo(path), E=E_STEEL, nu=nu, r0=R0, penetration=penetration)
 
 
+FLANGE_BACK = 1.360  # m, flange-back spacing of the S1002 wheelset (EN 13715 nominal)
+
+
 @lru_cache(maxsize=4)
-def contact_table(dy: float = 1e-5, y_max: float = 0.015):
-    """S1002 on UIC60 inclined 1:40, gauge 1435 mm, flange-back spacing 1360 mm, r0 = 0.425 m (§3.2)."""
-    geo = wheel_rail_geometry("s1002", "uic60", rail_inclination=1 / 40, gauge=1.435, flange_back_spacing=1.360,
-                              r0=R0)
+def contact_table(dy: float = 1e-5, y_max: float = 0.015, flange_back_spacing: float = FLANGE_BACK):
+    """S1002 on UIC60 inclined 1:40, gauge 1435 mm, flange-back spacing ``flange_back_spacing`` (m,
+    default 1360 mm), r0 = 0.425 m (§3.2)."""
+    geo = wheel_rail_geometry("s1002", "uic60", rail_inclination=1 / 40, gauge=1.435,
+                              flange_back_spacing=flange_back_spacing, r0=R0)
     return build_contact_table(geo, y_max=y_max, dy=dy)
 
 
@@ -159,25 +169,32 @@ def _truck_elements(tag: str, x_frame: float, upper: str, d_vertical: float = D4
     return frame, wheelsets, elements
 
 
-def _table(table: str, table_dy: float, nu: float, smoothing: float = 0.0, penetration: str = "hertz"):
+def _table(table: str, table_dy: float, nu: float, smoothing: float = 0.0, penetration: str = "hertz",
+           flange_back_spacing: float = FLANGE_BACK):
     if penetration != "hertz" and table != "rsgeo":
         raise ValueError(f"penetration = {penetration!r} reads the RSGEO file's penetration column; it needs "
                          f"table='rsgeo'")
+    if flange_back_spacing != FLANGE_BACK and table != "railmbs":
+        raise ValueError("flange_back_spacing (m) sets our own table's geometry; it needs table='railmbs'")
     if table == "railmbs":
-        return contact_table(table_dy).smoothed(smoothing)
+        return contact_table(table_dy, flange_back_spacing=flange_back_spacing).smoothed(smoothing)
     if table == "rsgeo":
         return rsgeo_table(nu, penetration).smoothed(smoothing)
     raise ValueError(f"table must be 'railmbs' (our S1002/UIC60 1:40 geometry) or 'rsgeo' (DYTSI's RSGEO file), "
                      f"got {table!r}")
 
 
-def truck(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU, table_dy: float = 1e-5,
-          normal: str = "elastic", two_point: bool = True, table: str = "railmbs",
+def truck(law: str = "she", G: float = DYTSI_G, nu: float = NU, mu: float = MU, table_dy: float = 1e-5,
+          normal: str = "elastic", two_point: bool = True, table: str = "rsgeo",
           primary_vertical_damping: float = D4, smoothing: float = 0.0, penetration: str = "hertz",
-          contact_damping: float = CONTACT_DAMPING, fade: float = FADE, gyroscopic: str = "physical") -> VehicleSpec:
+          contact_damping: float = CONTACT_DAMPING, fade: float = FADE, gyroscopic: str = "physical",
+          flange_back_spacing: float = FLANGE_BACK) -> VehicleSpec:
     """The Cooperrider truck alone under a car body held fixed (sheet §5); frame centre at x = 0.
 
-    ``table="rsgeo"`` uses the published model's RSGEO table (single-point contact).
+    Defaults: the published model (the RSGEO table, single-point contact, and the code's
+    G = 1.438e11 Pa; see the module docstring). ``table="railmbs"``: our S1002/UIC60 1:40 table
+    (``table_dy`` m row spacing, ``two_point`` elastic second contact points, ``fade``,
+    ``flange_back_spacing``); ``G`` (Pa): creep modulus, ``G_PHYSICAL`` for the shear modulus.
     ``primary_vertical_damping`` (N s/m, each of the four primary vertical dampers; the sheet has
     none): the published model added pitch dampers of unknown size; without them the frame's
     pitch/bounce mode (7.9 Hz) is damped only through the contact.
@@ -194,25 +211,29 @@ def truck(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = M
     depend on it are model uncertainty (docs/ARCHITECTURE.md). ``gyroscopic``: the wheelsets'
     gyroscopic couple of the nominal spin Omega; ``"physical"`` (default) +Iy Omega psidot in roll and
     -Iy Omega phidot in yaw (Iy = 80 kg m^2), ``"dytsi"`` the code's (Iy - Iz) Omega psidot and
-    (Ix - Iy) Omega phidot (sheet §3.1, §6 item 5), i.e. -598 kg m^2 in place of Iy."""
+    (Ix - Iy) Omega phidot (sheet §3.1, §6 item 5), i.e. -598 kg m^2 in place of Iy.
+    ``flange_back_spacing`` (m, ``table="railmbs"`` only): our table's wheelset; 1.355 m gives the
+    flangeway clearance the RSGEO table behaves like (docs/ARCHITECTURE.md, the two tables)."""
     frame, wheelsets, elements = _truck_elements("truck", 0.0, "ground", primary_vertical_damping, gyroscopic)
-    contact = TableContact(_table(table, table_dy, nu, smoothing, penetration), E=E_STEEL, nu=nu,
+    contact = TableContact(_table(table, table_dy, nu, smoothing, penetration, flange_back_spacing), E=E_STEEL, nu=nu,
                            two_point=two_point, damping=contact_damping, fade=fade)
     wheel_load = (2 * F_PRIM + M_WS * G_ACC) / 2  # 66 602.3 N (§2.3)
     return VehicleSpec("Cooperrider truck", (frame, *wheelsets), tuple(elements), contact, _creep(law, G, nu, mu),
                        normal=normal, wheel_load=wheel_load)
 
 
-def car(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU, table_dy: float = 1e-5,
-        normal: str = "elastic", table: str = "railmbs", smoothing: float = 0.0,
+def car(law: str = "she", G: float = DYTSI_G, nu: float = NU, mu: float = MU, table_dy: float = 1e-5,
+        normal: str = "elastic", table: str = "rsgeo", smoothing: float = 0.0,
         penetration: str = "hertz", contact_damping: float = CONTACT_DAMPING, fade: float = FADE,
-        gyroscopic: str = "physical", body_pitch_inertia: float = I_CAR[1], body: str = "free") -> VehicleSpec:
+        gyroscopic: str = "physical", body_pitch_inertia: float = I_CAR[1], body: str = "free",
+        flange_back_spacing: float = FLANGE_BACK) -> VehicleSpec:
     """The four-axle Cooperrider car: car body on two trucks at x = +-7.5 m.
 
-    ``table="rsgeo"`` uses the published model's RSGEO table (single-point contact); ``smoothing``
-    (m), ``penetration``, ``contact_damping`` (N s/m), ``fade`` (m/m), ``gyroscopic`` as for
-    :func:`truck`. ``body_pitch_inertia`` (kg m^2): the car body's Iy; the sheet's 5.0e5, while
-    DYTSI's code divides the body's pitch moment by Ix = 2.80e5 (sheet §1, §6 item 2).
+    Defaults: the published model, as for :func:`truck` (``table``, ``G`` Pa, ``table_dy`` m); ``smoothing``
+    (m), ``penetration``, ``contact_damping`` (N s/m), ``fade`` (m/m), ``gyroscopic``,
+    ``flange_back_spacing`` (m) as for :func:`truck`. ``body_pitch_inertia`` (kg m^2): the car
+    body's Iy; the sheet's 5.0e5, while DYTSI's code divides the body's pitch moment by Ix = 2.80e5
+    (sheet §1, §6 item 2).
     ``body="held"`` holds the car body at its nominal position: the two trucks are then two copies
     of :func:`truck` (a reduction the model must pass)."""
     if body not in ("free", "held"):
@@ -222,8 +243,8 @@ def car(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU,
     carbody = CarBody("car body", M_CAR, inertia, (0.0, 0.0, Z_CAR), free=free)
     f1, w1, e1 = _truck_elements("leading", U1, carbody.name, gyroscopic=gyroscopic)
     f2, w2, e2 = _truck_elements("trailing", -U1, carbody.name, gyroscopic=gyroscopic)
-    contact = TableContact(_table(table, table_dy, nu, smoothing, penetration), E=E_STEEL, nu=nu,
-                           damping=contact_damping, fade=fade)
+    contact = TableContact(_table(table, table_dy, nu, smoothing, penetration, flange_back_spacing), E=E_STEEL,
+                           nu=nu, damping=contact_damping, fade=fade)
     return VehicleSpec("Cooperrider car", (carbody, f1, *w1, f2, *w2), tuple(e1 + e2), contact, _creep(law, G, nu, mu),
                        normal=normal)
 
