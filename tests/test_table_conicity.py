@@ -1,6 +1,9 @@
 """ContactTable, EN 15302 equivalent conicity and the RSGEO layout."""
 
+from pathlib import Path
+
 import numpy as np
+import pandas as pd
 import pytest
 from conftest import DATA, read_ref_csv
 
@@ -161,6 +164,37 @@ def test_unknown_cooperrider_table_is_refused(cooperrider):
         cooperrider.truck(table="kik", G=cooperrider.G_PHYSICAL)
 
 
+def test_rsgeo_table_is_our_profiles_with_five_mm_more_flangeway_clearance(cooperrider):
+    """Why the published model's linear speed is 21 % above our default table's (issue 16): the RSGEO
+    file behaves like our S1002/UIC60 1:40 profiles with gauge minus flange-back spacing 80 mm
+    (1435 / 1355 mm) instead of the nominal 75 mm (1435 / 1360). Measured (0.02 mm rows): flange
+    onset 8.76 mm against the file's 8.77 (ours at 1360 mm: 6.27), the contact jumps at 7.35 and
+    8.77 mm (file: 7.365 and 8.8), rolling-radius difference at 5 and 7 mm within 3.4 %, equivalent
+    conicity at 6 mm 0.094 against 0.088. Our profiles at 1355 mm also jump at 2.67 mm, where the file
+    is smooth; and near the centre the file's conicity is 0.028 at 1 mm, ours 0.021 at 1355 mm and
+    0.37 at the nominal 1360 mm, where the contact point jumps at 0.3 mm: the truck's hunting mode is
+    then the 10.5 Hz two-point mode at 94.0 m/s instead of the 4.9 Hz mode at 135.8 m/s
+    (examples/contact_tables.py prints these and the linear speeds)."""
+    from railmbs.contact import build_contact_table, table_conicity, wheel_rail_geometry
+
+    rs = cooperrider.rsgeo_table()
+
+    def ours(fb):
+        geo = wheel_rail_geometry("s1002", "uic60", rail_inclination=1 / 40, gauge=1.435, flange_back_spacing=fb,
+                                  r0=cooperrider.R0)
+        return build_contact_table(geo, y_max=0.0105, dy=2e-5)
+
+    wide, nominal = ours(1.355), ours(1.360)
+    assert wide.flange_contact_onset()["left"] == pytest.approx(rs.flange_contact_onset()["left"], abs=0.05e-3)
+    assert nominal.flange_contact_onset()["left"] < rs.flange_contact_onset()["left"] - 2e-3
+    assert [round(j.y * 1e3, 2) for j in wide.jumps() if j.side == "left" and j.y > 0] == [2.67, 7.35, 8.77]
+    for y in (5e-3, 6e-3, 7e-3):
+        assert np.interp(y, wide.y, wide.delta_r()) == pytest.approx(np.interp(y, rs.y, rs.delta_r()), rel=0.05)
+    lam_rs, lam_wide, lam_nom = (table_conicity(t, [1e-3, 6e-3]) for t in (rs, wide, nominal))
+    assert lam_wide[1] == pytest.approx(lam_rs[1], rel=0.1)
+    assert lam_wide[0] < 0.035 and lam_rs[0] < 0.035 and lam_nom[0] > 10 * lam_rs[0]
+
+
 def test_smoothing_removes_the_rsgeo_jumps_and_row_noise():
     """The published table's contact point jumps at 7.365 and 7.805 mm (contact angle +0.025 rad in one
     0.01 mm row), and its 8-digit rows make the contact angle's slope change by a median 8 % from row to
@@ -274,3 +308,17 @@ def test_smoothing_keeps_the_rows_without_a_second_point(cooperrider):
 
     plain = gaussian_filter1d(t["left_delta"], 10.0, mode="nearest", truncate=5.0)  # 0.1 mm / 0.01 mm rows
     assert np.allclose(s["left_delta"], plain, rtol=0, atol=1e-12)  # columns without gaps as before
+
+
+def test_contact_tables_example_writes_its_comparison(tmp_path):
+    import importlib.util
+
+    path = Path(__file__).parents[1] / "examples" / "contact_tables.py"
+    spec = importlib.util.spec_from_file_location("contact_tables_example", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    df = mod.main(out=tmp_path, dy=2e-5, linear=False)
+    assert len(df) == 3 and (tmp_path / "contact_tables.png").stat().st_size > 1000
+    curves = pd.read_csv(tmp_path / "contact_tables.csv")
+    assert curves.shape == (1001, 7) and curves["y_m"].iloc[-1] == pytest.approx(0.01)
+    assert df["conicity_at_1mm"].iloc[0] > 10 * df["conicity_at_1mm"].iloc[2]
