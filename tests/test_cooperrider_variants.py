@@ -66,3 +66,37 @@ def test_variant_options_reject_bad_input(cooperrider):
         Wheelset("w", 1000.0, (600.0, 80.0, 600.0), r0=0.46, gyroscopic_inertia=float("nan"))
     assert cooperrider.car(body_pitch_inertia=2.8e5).bodies[0].inertia == (2.8e5, 2.8e5, 5.0e5)
     assert cooperrider.car(body="held").bodies[0].free == ()
+
+
+def _hold_chain(model, speeds, t_hold=30.0):
+    """Runs at the given speeds (m/s), each from the previous run's end (the first from every body
+    displaced 7.5 mm, 20 s); returns the leading wheelset's lateral amplitude (m) over the last 4 s
+    of each run."""
+    obs = next(n for n in model.coordinate_names if n.endswith("leading wheelset.y"))
+    x, amps = disturbed_everywhere(model, 7.5e-3), []
+    for k, v in enumerate(speeds):
+        tr = simulate(model, 20.0 if k == 0 else t_hold, x, speed=v, solver="implicit", max_step=2.5e-4,
+                      output_step=1e-3)
+        assert tr.status == "completed", tr.message
+        amps.append(0.5 * float(np.ptp(tr[obs][tr.t >= tr.t[-1] - 4.0])))
+        x = tr.final_state
+    return amps
+
+
+@pytest.mark.slow
+def test_car_flange_cycle_ends_where_the_trucks_does(cooperrider):
+    """Issue 16: our car's run-based v_n (63.44 m/s in 10 s runs from 120 m/s) lay above the truck's
+    and more than 10 % above the DYTSI code's. Followed down from the flange cycle at 65 m/s (7.5 mm,
+    20 s) in 30 s holds, each from the last one's end, car and truck behave alike: both keep the
+    7.5-8.1 mm cycle down to 58 m/s and lose it at 57.5 m/s (measured at 65 / 61 / 58 / 57.5 m/s: car
+    7.52 / 8.01 / 7.77 / 0.076 mm, still dying at the end of the hold; truck 7.56 / 8.09 / 8.12 / 0.000
+    mm; 400 s wall for both). So the car's body does not raise the fold; the
+    63.44 m/s came from the run length and the start (the motion that continuation follows down from
+    120 m/s), the method defect the orbit method removes."""
+    speeds = [65.0, 61.0, 58.0, 57.5]
+    car = _hold_chain(assemble(cooperrider.car(), 65.0), speeds)
+    truck = _hold_chain(assemble(cooperrider.truck(), 65.0), speeds)
+    print("car", np.round(np.array(car) * 1e3, 3), "truck", np.round(np.array(truck) * 1e3, 3))
+    for amps in (car, truck):
+        assert min(amps[:3]) > 6e-3  # hunting in flange contact down to 58 m/s
+        assert amps[3] < 1e-3  # gone (or going) at 57.5 m/s

@@ -362,3 +362,28 @@ def test_sustain_time_rejects_motions_that_linger_before_they_die(flanged_wicken
     assert v_c - bias_long - longer.resolution <= r_long.v_nonlinear <= v_c
     with pytest.raises(ValueError, match=r"t_sustain must be zero or positive \(s\)"):
         CriticalSpeedOptions(t_sustain=-1.0)
+
+
+def test_v_n_at_the_decay_threshold_is_unreliable():
+    """Measured with the default options (decay_threshold 0.1 mm) on the Cooperrider truck at
+    R = 1800 m: the continuation ended 'converged' at 36.95 m/s, where the 0.1 mm curving cycle
+    crossed the threshold (hunting 0.1004 mm, 'decayed' at 0.0991 mm 0.08 m/s lower); with 1e-6 m the
+    same search gives 33.38 m/s. Such a v_n is the option's, so the result says so."""
+    from railmbs.stability.nonlinear import _check_threshold
+    from railmbs.stability.runs import CriticalSpeedResult
+
+    def result(amp_at_vn):
+        r = CriticalSpeedResult(36.948, 145.0, "continuation", 0.1, status="converged", message="stable hunting")
+        r.speeds, r.amplitudes = [37.26, 32.26, 36.948, 36.87], [1.04e-4, 0.80e-4, amp_at_vn, 0.991e-4]
+        r.states = ["hunting (continuation)", "decayed (continuation)", "hunting (bisection)", "decayed (bisection)"]
+        return r
+
+    near = result(1.004e-4)
+    _check_threshold(near, CriticalSpeedOptions())
+    assert near.status == "unreliable" and "decay_threshold (0.1 mm)" in near.message and "0.1004 mm" in near.message
+    far = result(1.004e-4)
+    _check_threshold(far, CriticalSpeedOptions(decay_threshold=1e-6))
+    assert far.status == "converged" and far.message == "stable hunting"
+    big = result(4.0e-3)
+    _check_threshold(big, CriticalSpeedOptions())
+    assert big.status == "converged"

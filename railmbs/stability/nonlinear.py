@@ -37,6 +37,7 @@ from .sweep import _sweep
 
 METHODS = ("continuation", "ramping", "sweep", "orbit")
 ROUGH_TABLE = 0.02  # relative slope change per table row above which the orbit method's result says so
+NEAR_THRESHOLD = 2.0  # a run-based v_n whose hunting amplitude is below this times decay_threshold is unreliable
 
 __all__ = ["METHODS", "CriticalSpeedOptions", "CriticalSpeedResult", "RampRun", "classify", "disturbed_everywhere",
            "extrapolate_ramp", "nonlinear_critical_speed"]
@@ -102,8 +103,27 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
     if undecided:
         res.message += (f"; {undecided} run(s) still decaying after all extensions, counted as not hunting "
                         f"(lengthen t_run or raise max_extensions to decide them)")
+    if method != "orbit":
+        _check_threshold(res, opt)
     res.run["wall_s"] = time.perf_counter() - wall
     return res
+
+
+def _check_threshold(res: CriticalSpeedResult, opt: CriticalSpeedOptions) -> None:
+    """A run-based v_n set where the hunting amplitude has shrunk to the order of ``decay_threshold``
+    marks where the motion crosses that option, not where it dies: ``unreliable``, with the advice.
+    (Measured: the Cooperrider truck at R = 1800 m with the default 0.1 mm gave 36.95 m/s, hunting
+    0.1004 mm there and 'decayed' at 0.0991 mm; with 1e-6 m, 33.38 m/s.)"""
+    if res.status != "converged" or not math.isfinite(res.v_nonlinear):
+        return
+    at = [a for v, a, st in zip(res.speeds, res.amplitudes, res.states, strict=False)
+          if abs(v - res.v_nonlinear) < 1e-9 and st.startswith("hunting")]
+    if at and max(at) < NEAR_THRESHOLD * opt.decay_threshold:
+        res.status = "unreliable"
+        res.message += (f"; the hunting amplitude at v_n ({max(at) * 1e3:.4f} mm) is within a factor "
+                        f"{NEAR_THRESHOLD:g} of decay_threshold ({opt.decay_threshold * 1e3:g} mm): v_n marks where "
+                        f"the motion shrinks below that option, not where it dies; lower decay_threshold (curving "
+                        f"cycles are 0.07-0.13 mm: use 1e-6 m on curves)")
 
 
 

@@ -116,7 +116,8 @@ class CriticalSpeedResult:
 
     ``v_nonlinear`` and ``v_linear`` in m/s (nan when not found); ``speeds``/``amplitudes`` (m/s, m)
     and ``states`` of every run (of every orbit for ``orbit``); ``status``: ``converged``,
-    ``not_found``, ``derailed``, ``failed`` or (``orbit``) ``unreliable``; ``message``; ``run``: the
+    ``not_found``, ``derailed``, ``failed`` or ``unreliable`` (``orbit``: not a located fold; run
+    methods: the hunting amplitude at v_n near ``decay_threshold``); ``message``; ``run``: the
     full run description; ``versions`` of railmbs and Exudyn; ``branches``: the periodic branches
     of ``orbit`` (:class:`~railmbs.stability.orbit.Branch`).
     """
