@@ -86,7 +86,10 @@ def test_critical_command_in_a_curve(tmp_path):
 
     d = json.loads(out.read_text())
     assert d["run"]["track"] == "curve:R=1800,h=0.052"
-    assert d["status"] in ("converged", "not_found") and d["message"]
+    # with the default decay threshold (0.1 mm) the wheelset's small curving cycle ends at the
+    # threshold (measured: v_n 40.0 m/s at the 5 m/s resolution), so the result must say it is
+    # unreliable and why
+    assert d["status"] == "unreliable" and "decay_threshold" in d["message"]
     assert 20.0 < d["v_linear"] < 150.0
     print(f"wheelset in R = 1800 m: v_lin {d['v_linear']:.2f}, v_n {d['v_nonlinear']} m/s ({d['status']})")
 
