@@ -100,7 +100,7 @@ def rsgeo_table(nu: float = NU, penetration: str = "hertz"):
     return rsgeo_contact_table(read_rsgeo(path), E=E_STEEL, nu=nu, r0=R0, penetration=penetration)
 
 
-FLANGE_BACK = 1.360  # m, flange-back spacing of the S1002 wheelset (EN 13715 nominal)
+FLANGE_BACK = 1.360  # m, flange-back spacing (nominal distance between the wheels' inner faces)
 
 
 @lru_cache(maxsize=4)
