@@ -24,7 +24,6 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from railmbs.vehicles import cooperrider as coop  # noqa: E402
 
-from railmbs.contact import build_contact_table, wheel_rail_geometry  # noqa: E402
 from railmbs.contact.conicity import table_conicity  # noqa: E402
 from railmbs.engine import assemble  # noqa: E402
 from railmbs.stability import linear_critical_speed  # noqa: E402
@@ -33,14 +32,14 @@ Y_REPORT = (0.1e-3, 0.5e-3, 1e-3, 3e-3, 5e-3, 7e-3)  # m
 AMPLITUDES = (1e-3, 2e-3, 3e-3, 4e-3, 6e-3)  # m
 
 
-def tables(dy: float = 1e-5, y_max: float = 0.0105) -> dict:
-    """The three tables by label: (table, the truck builder's parameters that put the truck on it)."""
+def tables(dy: float = 1e-5) -> dict:
+    """The three tables by label: (table, the truck builder's parameters that put the truck on it).
+    Ours are the builder's own (cached) tables, so the truck's linear speed reuses them."""
     out = {}
     for fb in (coop.FLANGE_BACK, 1.355):
-        geo = wheel_rail_geometry("s1002", "uic60", rail_inclination=1 / 40, gauge=1.435, flange_back_spacing=fb,
-                                  r0=coop.R0)
         out[f"ours, gauge 1435 / flange back {fb * 1e3:.0f} mm"] = (
-            build_contact_table(geo, y_max=y_max, dy=dy), {"table": "railmbs", "flange_back_spacing": fb})
+            coop.contact_table(dy, flange_back_spacing=fb),
+            {"table": "railmbs", "table_dy": dy, "flange_back_spacing": fb})
     out["RSGEO (DYTSI, published model)"] = (coop.rsgeo_table(), {"table": "rsgeo"})
     return out
 

@@ -175,16 +175,10 @@ def test_rsgeo_table_is_our_profiles_with_five_mm_more_flangeway_clearance(coope
     0.37 at the nominal 1360 mm, where the contact point jumps at 0.3 mm: the truck's hunting mode is
     then the 10.5 Hz two-point mode at 94.0 m/s instead of the 4.9 Hz mode at 135.8 m/s
     (examples/contact_tables.py prints these and the linear speeds)."""
-    from railmbs.contact import build_contact_table, table_conicity, wheel_rail_geometry
+    from railmbs.contact import table_conicity
 
     rs = cooperrider.rsgeo_table()
-
-    def ours(fb):
-        geo = wheel_rail_geometry("s1002", "uic60", rail_inclination=1 / 40, gauge=1.435, flange_back_spacing=fb,
-                                  r0=cooperrider.R0)
-        return build_contact_table(geo, y_max=0.0105, dy=2e-5)
-
-    wide, nominal = ours(1.355), ours(1.360)
+    wide, nominal = (cooperrider.contact_table(2e-5, 0.0105, flange_back_spacing=fb) for fb in (1.355, 1.360))
     assert wide.flange_contact_onset()["left"] == pytest.approx(rs.flange_contact_onset()["left"], abs=0.05e-3)
     assert nominal.flange_contact_onset()["left"] < rs.flange_contact_onset()["left"] - 2e-3
     assert [round(j.y * 1e3, 2) for j in wide.jumps() if j.side == "left" and j.y > 0] == [2.67, 7.35, 8.77]
