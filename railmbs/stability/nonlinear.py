@@ -126,8 +126,6 @@ def _check_threshold(res: CriticalSpeedResult, opt: CriticalSpeedOptions) -> Non
                         f"cycles are 0.07-0.13 mm: use 1e-6 m on curves)")
 
 
-
-
 def _orbit(r: _Runner, v_start: float, orbit: OrbitOptions | None) -> None:
     v_lin = r.res.v_linear if math.isfinite(r.res.v_linear) else None
     opt = orbit or orbit_options_from(r.opt, v_start, v_lin)
