@@ -292,27 +292,29 @@ def lateral_truck_data() -> reference.BogieData:
                                kpsi2=SEC_YAW[0], cy2=SEC_LATERAL[1], cpsi2=SEC_YAW[1])
 
 
-def wickens_a() -> VehicleSpec:
+def wickens_a(ky: float = 1.0e6, kpsi: float = 1.0e6) -> VehicleSpec:
     """Closed-form case A: m 1500 kg, I 800 kg m^2, f11 = f22 = 1e7 N, l0 0.75 m, r0 0.45 m, lambda 0.15,
-    k_y = k_psi = 1e6 (N/m, N m/rad); V_c = 46.271 m/s."""
+    k_y = k_psi = 1e6 (``ky`` N/m, ``kpsi`` N m/rad); V_c = 46.271 m/s."""
     ws = Wheelset("wheelset", 1500.0, (800.0, 100.0, 800.0), (0.0, 0.0, 0.45), free=("y", "yaw"), r0=0.45)
-    return restrained_wheelset(ws, ConicalContact(0.15, 0.75), LinearCreep(1.0e7, 1.0e7), ky=1.0e6, kpsi=1.0e6,
+    return restrained_wheelset(ws, ConicalContact(0.15, 0.75), LinearCreep(1.0e7, 1.0e7), ky=ky, kpsi=kpsi,
                                name="Wickens case A")
 
 
-def wickens_b() -> VehicleSpec:
-    """Closed-form case B (the Cooperrider wheelset data): V_c = 215.93 m/s."""
+def wickens_b(ky: float = 3.646e6, kpsi: float = 5.906e6) -> VehicleSpec:
+    """Closed-form case B (the Cooperrider wheelset data, ``ky`` N/m, ``kpsi`` N m/rad): V_c = 215.93 m/s."""
     ws = Wheelset("wheelset", 1022.0, (678.0, 80.0, 678.0), (0.0, 0.0, 0.4572), free=("y", "yaw"), r0=0.4572)
-    return restrained_wheelset(ws, ConicalContact(0.05, 0.7163), LinearCreep(1.2105e7, 1.0893e7), ky=3.646e6,
-                               kpsi=5.906e6, name="Wickens case B")
+    return restrained_wheelset(ws, ConicalContact(0.05, 0.7163), LinearCreep(1.2105e7, 1.0893e7), ky=ky,
+                               kpsi=kpsi, name="Wickens case B")
 
 
-def wickens_a_flanged(clearance: float = 9.1e-3, stiffness: float = 14.6e6, smoothing: float = 0.0) -> VehicleSpec:
+def wickens_a_flanged(clearance: float = 9.1e-3, stiffness: float = 14.6e6, smoothing: float = 0.0,
+                      ky: float = 1.0e6, kpsi: float = 1.0e6) -> VehicleSpec:
     """Case A with a flange: a lateral stop of ``stiffness`` (N/m) beyond ``clearance`` (m); the
     defaults are the classic Cooperrider flange values. Linear inside the flangeway, so nothing keeps
     an oscillation alive below V_c: its nonlinear critical speed is V_c = 46.271 m/s too.
-    ``smoothing`` (m): a smooth stop (see :class:`BumpStop`), no longer linear inside the flangeway."""
-    veh = wickens_a()
+    ``smoothing`` (m): a smooth stop (see :class:`BumpStop`), no longer linear inside the flangeway.
+    ``ky``, ``kpsi``: as :func:`wickens_a`."""
+    veh = wickens_a(ky, kpsi)
     ws = veh.bodies[0]
     flange = BumpStop("flange", "ground", ws.name, ws.position, "y", clearance=clearance, stiffness=stiffness,
                       smoothing=smoothing)

@@ -1,7 +1,7 @@
 """Studies: critical speeds over a grid of vehicles x tracks x methods x parameter values, run in
 parallel (joblib or dask.distributed), resumable, collected in one table (CSV and Parquet)."""
 
-from .runner import COLUMNS, VOLATILE, StudyResult, compute_point, run_study, study_table
+from .runner import COLUMNS, VOLATILE, StudyResult, compute_point, run_points, run_study, study_table
 from .spec import (
     FIVE_OBJECTS_RADII,
     StudyError,
@@ -17,4 +17,4 @@ from .store import PointStore
 
 __all__ = ["COLUMNS", "FIVE_OBJECTS_RADII", "VOLATILE", "PointStore", "StudyError", "StudyPoint", "StudyResult",
            "StudySpec", "VehicleCase", "compute_point", "five_objects_superelevation", "five_objects_tracks",
-           "load_study", "run_study", "study_from_dict", "study_table"]
+           "load_study", "run_points", "run_study", "study_from_dict", "study_table"]

@@ -150,6 +150,47 @@ def study_table(spec: StudySpec, store: PointStore) -> pd.DataFrame:
     return df[cols] if len(df) else pd.DataFrame(columns=list(COLUMNS))
 
 
+def run_points(points: list[StudyPoint], store: PointStore, executor="local", workers: int = 1,
+               scheduler: str | None = None, progress: Callable[[int, int, int, int], None] | None = None,
+               retry_failed: bool = False) -> tuple[int, int, list]:
+    """Compute the ``points`` not yet in ``store`` (duplicates once), storing each row the moment
+    it arrives; the evaluation layer of :func:`run_study` and of :mod:`railmbs.uq`. Returns
+    (computed, reused, failed keys); ``progress`` and ``retry_failed`` as in :func:`run_study`."""
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers}")
+    unique, seen = [], set()
+    for p in points:
+        if p.key not in seen:
+            seen.add(p.key)
+            unique.append(p)
+    stored = {p.key: store.get(p.key)["status"] for p in unique if p.key in store}
+    stored_failed = {k for k, st in stored.items() if st == "failed"}
+    todo = [p for p in unique if p.key not in stored or (retry_failed and p.key in stored_failed)]
+    total, reused = len(unique), len(unique) - len(todo)
+    failed = [] if retry_failed else sorted(stored_failed)
+    done = reused
+    computed = 0
+    if not todo:
+        if progress:
+            progress(done, 0, len(failed), total)
+        return computed, reused, failed
+    run, close, slots = _executor(executor, workers, scheduler)
+    if progress:
+        progress(done, min(slots, len(todo)), len(failed), total)
+    try:
+        for row in run(todo):
+            store.put(row)
+            computed += 1
+            done += 1
+            if row["status"] == "failed":
+                failed.append(row["key"])
+            if progress:
+                progress(done, min(slots, total - done), len(failed), total)
+    finally:
+        close()
+    return computed, reused, failed
+
+
 def run_study(spec: StudySpec, out: str | Path, executor="local", workers: int = 1, scheduler: str | None = None,
               progress: Callable[[int, int, int, int], None] | None = None,
               retry_failed: bool = False) -> StudyResult:
@@ -166,31 +207,7 @@ def run_study(spec: StudySpec, out: str | Path, executor="local", workers: int =
     out = Path(out)
     store = PointStore(out)
     (out / "study.json").write_text(json.dumps(spec_dict(spec), indent=1, default=str))
-    points, seen = [], set()
-    for p in spec.points():
-        if p.key not in seen:
-            seen.add(p.key)
-            points.append(p)
-    stored_failed = {p.key for p in points if p.key in store and store.get(p.key)["status"] == "failed"}
-    todo = [p for p in points if p.key not in store or (retry_failed and p.key in stored_failed)]
-    total, reused = len(points), len(points) - len(todo)
-    failed = [] if retry_failed else sorted(stored_failed)
-    done = reused
-    run, close, slots = _executor(executor, workers, scheduler)
-    if progress:
-        progress(done, min(slots, len(todo)), len(failed), total)
-    computed = 0
-    try:
-        for row in run(todo) if todo else ():
-            store.put(row)
-            computed += 1
-            done += 1
-            if row["status"] == "failed":
-                failed.append(row["key"])
-            if progress:
-                progress(done, min(slots, total - done), len(failed), total)
-    finally:
-        close()
+    computed, reused, failed = run_points(spec.points(), store, executor, workers, scheduler, progress, retry_failed)
     table = study_table(spec, store)
     csv, parquet = out / f"{_slug(spec.name)}.csv", out / f"{_slug(spec.name)}.parquet"
     table.to_csv(csv, index=False)
