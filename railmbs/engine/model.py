@@ -17,6 +17,7 @@ per wheelset, which Exudyn includes in its linearisation (unlike load user funct
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import exudyn as exu
@@ -111,6 +112,20 @@ class Model:
         xs = np.array([b.position[0] for b in self.vehicle.bodies]) + s
         return bool(np.any(self.route.curvature(xs) != 0) or np.any(self.route.cant(xs) != 0))
 
+    @contextmanager
+    def design_track(self):
+        """Within the block the wheel-rail elements see the design track without the route's
+        irregularity (for steady states and linearisations)."""
+        samplers = [el.track for el in self.elements.values() if el.track is not None]
+        before = [t.use_irregularity for t in samplers]
+        for t in samplers:
+            t.use_irregularity = False
+        try:
+            yield self
+        finally:
+            for t, b in zip(samplers, before, strict=True):
+                t.use_irregularity = b
+
     def state_vector(self, q=None, v=None) -> np.ndarray:
         """Full state [q, qdot] (length 2 n) from optional q and v (default: the steady state)."""
         n = self.n_coordinates
@@ -144,6 +159,7 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
     if route is not None and not isinstance(route, Route):
         raise TypeError(f"route must be a railmbs.track.Route, got {type(route).__name__}")
     curved = route is not None and not route.is_straight
+    irregular = route is not None and route.irregularity is not None
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
     ground = mbs.AddObject(ObjectGround())
@@ -211,7 +227,7 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
         el = WheelRailElement(ws, vehicle.contact, vehicle.creep, vehicle.normal, vehicle.static_wheel_load, prog)
         el.free_mask = tuple(0.0 if node_coordinate(ws.name, c) in held else 1.0 for c in COORDINATES)
         el.gravity = vehicle.gravity
-        if curved:
+        if curved or irregular:
             el.track = sampler(ws.position[0])
         elements[ws.name] = el
         extra = []  # further nodes of the wheel-rail object: the spin, then the track masses
@@ -275,11 +291,12 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
     from .solve import on_track_centre, static_equilibrium, steady_state
 
     model.equilibrium = np.zeros(len(names))
-    if vehicle.normal == "elastic" and find_equilibrium:
-        model.equilibrium, model.equilibrium_velocity = static_equilibrium(model)
-    if curved and find_equilibrium and model.track_is_curved():
-        # the elastic static equilibrium above started on the track centre line already
-        q0 = model.equilibrium if vehicle.normal == "elastic" else on_track_centre(model, model.equilibrium)
-        start = model.state_vector(q0)
-        model.equilibrium, model.equilibrium_velocity = steady_state(model, state=start)
+    with model.design_track():
+        if vehicle.normal == "elastic" and find_equilibrium:
+            model.equilibrium, model.equilibrium_velocity = static_equilibrium(model)
+        if curved and find_equilibrium and model.track_is_curved():
+            # the elastic static equilibrium above started on the track centre line already
+            q0 = model.equilibrium if vehicle.normal == "elastic" else on_track_centre(model, model.equilibrium)
+            start = model.state_vector(q0)
+            model.equilibrium, model.equilibrium_velocity = steady_state(model, state=start)
     return model

@@ -110,7 +110,14 @@ def on_track_centre(model: Model, q: np.ndarray, position: float | None = None) 
 def _newton_or_settle(model: Model, q: np.ndarray, v: np.ndarray, tol: float, max_iter: int,
                       settle: float) -> tuple[np.ndarray, np.ndarray]:
     """Newton's method from (q, v); if it fails and the track stays the same over the next ``settle``
-    s of running, a run of that length at the model's constant speed, then Newton's method again."""
+    s of running, a run of that length at the model's constant speed, then Newton's method again.
+    Both see the design track (without the route's irregularity)."""
+    with model.design_track():
+        return _newton_or_settle_design(model, q, v, tol, max_iter, settle)
+
+
+def _newton_or_settle_design(model: Model, q: np.ndarray, v: np.ndarray, tol: float, max_iter: int,
+                             settle: float) -> tuple[np.ndarray, np.ndarray]:
     V, s0 = model.speed.v0, model.position
     try:
         return _newton(model, q, v, tol, max_iter)
@@ -257,8 +264,14 @@ def linearise(model: Model, state: np.ndarray | None = None, speed: float | None
     """Linearise ``model`` at ``state`` (default: equilibrium) and constant speed ``speed`` (m/s).
 
     The wheel-rail forces are connector user functions, so Exudyn's numerical linearisation contains
-    them (tests check this against an independent numpy model).
+    them (tests check this against an independent numpy model). It sees the design track (without
+    the route's irregularity).
     """
+    with model.design_track():
+        return _linearise(model, state, speed)
+
+
+def _linearise(model: Model, state: np.ndarray | None, speed: float | None) -> LinearModel:
     if speed is not None:
         model.set_speed(speed)
     x = model.state_vector() if state is None else np.asarray(state, float)

@@ -14,7 +14,8 @@ unchanged; the route enters in two places:
   and the frame's roll acceleration at the ends of cant ramps;
 * the track under each wheelset (:class:`TrackSampler`), displaced and rotated in the frame by the
   route ahead of or behind the reference point, for the wheel-rail contact (relative coordinates,
-  their rates from the moving route, and the curvature terms of the creepages).
+  their rates from the moving route, and the curvature terms of the creepages); a route's track
+  irregularity is added there, at each wheelset's own position.
 """
 
 from __future__ import annotations
@@ -53,6 +54,9 @@ class TrackSampler:
         self._n = n
         self._rows = [tuple(r) for r in cols]
         self._d = [tuple(r) for r in slopes]
+        irr = route.irregularity
+        self.irregularity = irr.sampler() if irr is not None else None
+        self.use_irregularity = True  # off while steady states and linearisations use the design track
 
     def __call__(self, s: float):
         x = (s - self._s0) * self._inv
@@ -67,6 +71,21 @@ class TrackSampler:
         da, db = self._d[i], self._d[i + 1]
         v = tuple(p + w * (q - p) for p, q in zip(a, b, strict=True))
         d = tuple(p + w * (q - p) for p, q in zip(da, db, strict=True))
+        if self.irregularity is not None and self.use_irregularity:
+            # the rails under this point: alignment, level and cross-level added to the design track,
+            # the alignment's slope to the heading and its curvature to the local curvature
+            y, z, phi, dy, dz, dphi, ddy = self.irregularity(s + self.offset)
+            v = list(v)
+            d = list(d)
+            v[Y] += y
+            v[Z] += z
+            v[PSI] += dy
+            v[PHI] += phi
+            v[KAPPA] += ddy
+            d[Y] += dy
+            d[Z] += dz
+            d[PSI] += ddy
+            d[PHI] += dphi
         return v, d
 
 

@@ -1,6 +1,15 @@
-"""Track: route geometry (curvature and cant along the distance) and superelevation rules."""
+"""Track: route geometry (curvature and cant along the distance), superelevation rules and track
+irregularities."""
 
 from .flexible import FlexibleTrack, TrackSpecError
+from .irregularity import (
+    IrregularityError,
+    TrackIrregularity,
+    erri_spectrum,
+    fra_spectrum,
+    from_psd,
+    sinusoidal,
+)
 from .route import (
     CANT_BASE,
     H_MAX,
@@ -16,6 +25,7 @@ from .route import (
     uncompensated_acceleration,
 )
 
-__all__ = ["CANT_BASE", "H_MAX", "CircularCurve", "FlexibleTrack", "Route", "RouteError", "Straight", "TrackSpecError",
-           "Transition", "balance_speed", "balance_superelevation", "cant_deficiency", "parse_track",
+__all__ = ["CANT_BASE", "H_MAX", "CircularCurve", "FlexibleTrack", "IrregularityError", "Route", "RouteError",
+           "Straight", "TrackIrregularity", "TrackSpecError", "Transition", "erri_spectrum", "fra_spectrum", "from_psd",
+           "sinusoidal", "balance_speed", "balance_superelevation", "cant_deficiency", "parse_track",
            "uncompensated_acceleration"]

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .flexible import FlexibleTrack
+from .irregularity import TrackIrregularity
 
 GRAVITY = 9.81  # m/s^2
 CANT_BASE = 1.5  # m
@@ -86,12 +87,16 @@ class Route:
         (a curve entered without a transition); by default this is an error.
     flexible: :class:`~railmbs.track.flexible.FlexibleTrack` masses under every wheelset, or None
         for rigid track (default).
+    irregularity: :class:`~railmbs.track.irregularity.TrackIrregularity` added to the design track
+        under every wheelset (alignment, level, cross-level), or None (default). Steady states and
+        linearisations use the design track.
     """
 
     sections: tuple
     cant_base: float = CANT_BASE
     allow_jumps: bool = False
     flexible: FlexibleTrack | None = None
+    irregularity: TrackIrregularity | None = None
 
     def __post_init__(self) -> None:
         secs = tuple(self.sections)
@@ -101,6 +106,8 @@ class Route:
         _positive("route", "cant_base", self.cant_base, "m")
         if self.flexible is not None and not isinstance(self.flexible, FlexibleTrack):
             raise RouteError("route: flexible must be a FlexibleTrack or None")
+        if self.irregularity is not None and not isinstance(self.irregularity, TrackIrregularity):
+            raise RouteError("route: irregularity must be a TrackIrregularity or None")
         start, kap, cant = [], [], []
         s = 0.0
         for k, sec in enumerate(secs):
@@ -190,6 +197,12 @@ class Route:
         """Straight, transition, circular curve (lengths in m): the route of the five-objects study."""
         return cls((Straight(straight), Transition(transition, shape),
                     CircularCurve(curve, radius, superelevation, direction)))
+
+    def with_irregularity(self, irregularity: TrackIrregularity | None) -> Route:
+        """The same route with ``irregularity`` (None: the design track)."""
+        from dataclasses import replace
+
+        return replace(self, irregularity=irregularity)
 
     # --- evaluation -----------------------------------------------------------------------------
     @property
