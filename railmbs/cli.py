@@ -404,6 +404,58 @@ def study(
     typer.echo(f"table written to {res.csv} and {res.parquet}")
 
 
+@app.command("uq")
+def uq_command(
+    spec: Path = typer.Argument(..., help="UQ spec (TOML; see railmbs.uq.run)"),
+    out: Path | None = typer.Option(None, "--out", help="directory of the evaluations and results "
+                                    "(default: the spec's name beside the spec file)"),
+    workers: int = typer.Option(1, "--workers", help="parallel evaluations (joblib processes, or dask workers)"),
+    scheduler: str | None = typer.Option(None, "--scheduler", help="address of a dask scheduler"),
+    executor: str = typer.Option("local", "--executor", help="local (joblib), dask or serial"),
+    plots: bool = typer.Option(True, "--plots/--no-plots", help="write the distribution, Sobol and parameter plots"),
+) -> None:
+    """Uncertainty of a critical speed: Monte Carlo, Latin hypercube, polynomial chaos or Saltelli
+    over uncertain builder parameters; evaluations are stored, so a restart computes only what is missing."""
+    from tqdm import tqdm
+
+    from .uq import UncertaintyError, load_uq, run_uq
+
+    try:
+        sp = load_uq(spec)
+    except UncertaintyError as exc:
+        _fail(str(exc))
+    if workers < 1:
+        _fail(f"--workers must be at least 1, got {workers}")
+    if executor not in ("local", "dask", "serial"):
+        _fail(f"--executor must be local, dask or serial, got {executor!r}")
+    if scheduler:
+        executor = "dask"
+    target = out if out is not None else spec.parent / spec.stem
+    typer.echo(f"railmbs {__version__}: UQ {sp.name!r} ({sp.method}, {sp.quantity} of {sp.target} on {sp.track} "
+               f"by {sp.search}); {len(sp.parameters)} uncertain parameter(s); results in {target}")
+    bar = tqdm(unit="evaluation", desc=sp.name)
+
+    def update(done, running, failed, total):
+        bar.total = total
+        bar.n = done
+        bar.set_postfix_str(f"running {running}, failed {failed}")
+        bar.refresh()
+
+    try:
+        res = run_uq(sp, target, executor=executor, workers=workers, scheduler=scheduler, progress=update,
+                     plots=plots)
+    finally:
+        bar.close()
+    s = res.summary
+    typer.echo(f"{s['status']}: {s['message']}")
+    if "mean" in s:
+        typer.echo(f"mean {s['mean']:.4f} m/s, standard deviation {s['std']:.4f} m/s")
+    for k in ("sobol_first", "sobol_total"):
+        if k in s:
+            typer.echo(f"{k}: " + ", ".join(f"{n} {v:.4f}" for n, v in s[k].items()))
+    typer.echo("written: " + ", ".join(str(f) for f in res.files))
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point of the ``railmbs`` command."""
     app(args=argv if argv is not None else sys.argv[1:], prog_name="railmbs")

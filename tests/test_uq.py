@@ -159,3 +159,74 @@ def test_critical_speed_model_runs_through_the_study_store_and_resumes(tmp_path)
     assert calls == [(9, 9)]  # all reused, nothing computed
     assert {p.name: p.stat().st_mtime_ns for p in (tmp_path / "points").glob("*.json")} == mtimes
     assert again.mean == c.mean
+
+
+SPEC = """
+[uq]
+name = "wickens A"
+method = "chaos"
+quantity = "v_linear"
+orders = [1, 2, 3]
+tol = 1e-4
+
+[model]
+target = "cooperrider:wickens_a_flanged"
+search = "linear"
+options = { v_min = 10.0, v_max = 80.0 }
+
+[uncertain]
+ky = { dist = "relative", nominal = 1.0e6, fraction = 0.2, unit = "N/m" }
+kpsi = { dist = "uniform", low = 0.8e6, high = 1.2e6, unit = "N m/rad" }
+"""
+
+
+def test_railmbs_uq_command_writes_results_and_resumes(tmp_path):
+    """`railmbs uq` on the engine's linear speed of Wickens case A: the chaos statistics equal the
+    closed form's (the scan bisects to 1e-3 m/s), every file is written, and a rerun computes nothing."""
+    import json
+
+    from railmbs.cli import main
+
+    spec = tmp_path / "w.toml"
+    spec.write_text(SPEC)
+    with pytest.raises(SystemExit) as ex:
+        main(["uq", str(spec), "--executor", "serial"])
+    assert ex.value.code == 0
+    out = tmp_path / "w"
+    summary = json.loads((out / "wickens_A.json").read_text())
+    f, params = _problem("A")
+    ref_c = uq.polynomial_chaos(f, params, summary["order"])
+    assert summary["status"] == "converged" and summary["order"] == 3 and summary["n_evaluations"] == 4 + 9 + 16
+    assert summary["mean"] == pytest.approx(ref_c.mean, rel=1e-5)
+    assert summary["std"] == pytest.approx(ref_c.std, rel=1e-3)
+    for k in ("ky", "kpsi"):
+        assert summary["sobol_total"][k] == pytest.approx(ref_c.sobol_total[k], abs=1e-3)
+    for name in ("wickens_A_evaluations.csv", "wickens_A_distribution.png", "wickens_A_sobol.png",
+                 "wickens_A_parameters.png"):
+        assert (out / name).stat().st_size > 0
+    import pandas as pd
+
+    ev = pd.read_csv(out / "wickens_A_evaluations.csv")
+    assert len(ev) == 29 and ev["value"].notna().all()
+    mtimes = {p.name: p.stat().st_mtime_ns for p in (out / "points").glob("*.json")}
+    res = uq.run_uq(uq.load_uq(spec), out, executor="serial", plots=False)
+    assert res.summary["mean"] == summary["mean"]
+    assert {p.name: p.stat().st_mtime_ns for p in (out / "points").glob("*.json")} == mtimes
+
+
+@pytest.mark.parametrize("edit, match", [
+    (lambda s: s.replace('search = "linear"', 'search = "quick"'), "search must be one of"),
+    (lambda s: s.replace('method = "chaos"', 'method = "bootstrap"'), "method must be one of"),
+    (lambda s: s.replace('target = "cooperrider:wickens_a_flanged"', ''), r"\[model\] needs a target"),
+    (lambda s: s.replace("v_max = 80.0", "v_max = 80.0, t_rn = 3.0"), r"unknown study option\(s\) \['t_rn'\]"),
+    (lambda s: s.replace('fraction = 0.2, unit = "N/m"', 'fraction = 2.0, unit = "N/m"'),
+     r"relative range must be in \(0, 1\)"),
+    (lambda s: s.replace('[uncertain]\nky = { dist = "relative", nominal = 1.0e6, fraction = 0.2, unit = "N/m" }\n'
+                         'kpsi = { dist = "uniform", low = 0.8e6, high = 1.2e6, unit = "N m/rad" }', '[uncertain]'),
+     "must name at least one"),
+])
+def test_bad_uq_specs_are_named(tmp_path, edit, match):
+    spec = tmp_path / "bad.toml"
+    spec.write_text(edit(SPEC))
+    with pytest.raises(uq.UncertaintyError, match=match):
+        uq.load_uq(spec)

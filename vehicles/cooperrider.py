@@ -126,12 +126,19 @@ def _gyroscopic_inertia(gyroscopic: str) -> float | None:
     return GYROSCOPIC[gyroscopic]
 
 
-def _truck_elements(tag: str, x_frame: float, upper: str, d_vertical: float = D4, gyroscopic: str = "physical"):
+def _truck_elements(tag: str, x_frame: float, upper: str, d_vertical: float = D4, gyroscopic: str = "physical",
+                    uq: tuple = (K1, K2, D6)):
     """Frame, wheelsets, primary elements (§2.1) and secondary elements (§2.2) of one truck.
 
     ``upper`` is the car body's name, or ``"ground"`` for a car body held fixed; ``d_vertical``
-    (N s/m): each primary vertical damper (the sheet's D4 = 0); ``gyroscopic``: see :func:`truck`."""
+    (N s/m): each primary vertical damper (the sheet's D4 = 0); ``gyroscopic``: see :func:`truck`;
+    ``uq``: (K1 N/m, K2 N/m, D6 N s/m), see :func:`truck`."""
     gyro = _gyroscopic_inertia(gyroscopic)
+    k1, k2, d6 = uq
+    for name, value, unit in (("primary_lateral_stiffness", k1, "N/m"), ("primary_longitudinal_stiffness", k2, "N/m"),
+                              ("yaw_damping", d6, "N s/m")):
+        if not value >= 0:
+            raise ValueError(f"{name} must be zero or positive ({unit}), got {value}")
     if d_vertical < 0:
         raise ValueError(f"primary_vertical_damping must be zero or positive (N s/m), got {d_vertical}")
     frame = BogieFrame(f"{tag} frame", M_FRAME, I_FRAME, (x_frame, 0.0, Z_FRAME),
@@ -145,12 +152,12 @@ def _truck_elements(tag: str, x_frame: float, upper: str, d_vertical: float = D4
         for side, s in (("left", 1.0), ("right", -1.0)):
             elements += [
                 SpringDamper(f"{ws.name} primary lateral {side}", ws.name, frame.name, (xw, s * A_LAT, R0),
-                             (xw, s * (A_LAT + L1), R0), stiffness=(0.0, K1, 0.0), damping=(0.0, D5, 0.0)),
+                             (xw, s * (A_LAT + L1), R0), stiffness=(0.0, k1, 0.0), damping=(0.0, D5, 0.0)),
                 SpringDamper(f"{ws.name} primary vertical {side}", ws.name, frame.name, (xw, s * S1, R0),
                              (xw, s * S1, Z_FRAME + V1), stiffness=(0.0, 0.0, K3), damping=(0.0, 0.0, d_vertical),
                              preload=(0.0, 0.0, F_PRIM)),
                 SpringDamper(f"{ws.name} primary longitudinal {side}", ws.name, frame.name, (xw, s * S1, R0),
-                             (x_frame + sigma * X1, s * S1, R0), stiffness=(K2, 0.0, 0.0), damping=(D3, 0.0, 0.0)),
+                             (x_frame + sigma * X1, s * S1, R0), stiffness=(k2, 0.0, 0.0), damping=(D3, 0.0, 0.0)),
             ]
     for side, s in (("left", 1.0), ("right", -1.0)):
         z_lat = Z_FRAME + S2  # 1.1596 m
@@ -164,7 +171,7 @@ def _truck_elements(tag: str, x_frame: float, upper: str, d_vertical: float = D4
             SpringDamper(f"{tag} secondary longitudinal {side}", frame.name, upper,
                          (x_frame, s * (A_LAT + L1 + L2 + L3 / 2), Z_FRAME),
                          (x_frame + (1 if x_frame >= 0 else -1) * S4, s * (A_LAT + L1 + L2 + L3 / 2), Z_FRAME),
-                         stiffness=(K6, 0.0, 0.0), damping=(D6, 0.0, 0.0)),
+                         stiffness=(K6, 0.0, 0.0), damping=(d6, 0.0, 0.0)),
         ]
     return frame, wheelsets, elements
 
@@ -188,7 +195,8 @@ def truck(law: str = "she", G: float = DYTSI_G, nu: float = NU, mu: float = MU, 
           normal: str = "elastic", two_point: bool = True, table: str = "rsgeo",
           primary_vertical_damping: float = D4, smoothing: float = 0.0, penetration: str = "hertz",
           contact_damping: float = CONTACT_DAMPING, fade: float = FADE, gyroscopic: str = "physical",
-          flange_back_spacing: float = FLANGE_BACK) -> VehicleSpec:
+          flange_back_spacing: float = FLANGE_BACK, primary_lateral_stiffness: float = K1,
+          primary_longitudinal_stiffness: float = K2, yaw_damping: float = D6) -> VehicleSpec:
     """The Cooperrider truck alone under a car body held fixed (sheet §5); frame centre at x = 0.
 
     Defaults: the published model (the RSGEO table, single-point contact, and the code's
@@ -213,8 +221,14 @@ def truck(law: str = "she", G: float = DYTSI_G, nu: float = NU, mu: float = MU, 
     -Iy Omega phidot in yaw (Iy = 80 kg m^2), ``"dytsi"`` the code's (Iy - Iz) Omega psidot and
     (Ix - Iy) Omega phidot (sheet §3.1, §6 item 5), i.e. -598 kg m^2 in place of Iy.
     ``flange_back_spacing`` (m, ``table="railmbs"`` only): our table's wheelset; 1.355 m gives the
-    flangeway clearance the RSGEO table behaves like (docs/ARCHITECTURE.md, the two tables)."""
-    frame, wheelsets, elements = _truck_elements("truck", 0.0, "ground", primary_vertical_damping, gyroscopic)
+    flangeway clearance the RSGEO table behaves like (docs/ARCHITECTURE.md, the two tables).
+    ``primary_lateral_stiffness`` (N/m, each of the 4 primary lateral springs, sheet K1),
+    ``primary_longitudinal_stiffness`` (N/m, each of the 4 primary longitudinal springs, K2) and
+    ``yaw_damping`` (N s/m, each of the 2 secondary longitudinal dampers that act as yaw dampers, D6):
+    the suspension parameters of the UQ studies."""
+    frame, wheelsets, elements = _truck_elements("truck", 0.0, "ground", primary_vertical_damping, gyroscopic,
+                                                 (primary_lateral_stiffness, primary_longitudinal_stiffness,
+                                                  yaw_damping))
     contact = TableContact(_table(table, table_dy, nu, smoothing, penetration, flange_back_spacing), E=E_STEEL, nu=nu,
                            two_point=two_point, damping=contact_damping, fade=fade)
     wheel_load = (2 * F_PRIM + M_WS * G_ACC) / 2  # 66 602.3 N (§2.3)

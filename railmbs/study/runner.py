@@ -20,7 +20,7 @@ from pathlib import Path
 import pandas as pd
 
 from .. import __version__
-from .spec import EXTRA_OPTIONS, StudyPoint, StudySpec, spec_dict
+from .spec import EXTRA_OPTIONS, LINEAR, StudyPoint, StudySpec, spec_dict
 from .store import PointStore
 
 #: columns of a study table, in order (units in the names; the grid parameters follow as param.NAME)
@@ -56,8 +56,13 @@ def compute_point(point: StudyPoint) -> dict:
         stage = f"assembling on {point.track}"
         model = assemble(vehicle, crit.v_min, route=parse_track(point.track))
         stage = "searching"
+        if point.method == LINEAR:
+            row.update(_linear_only(model, crit, extra))
+            row["wall_s"] = time.perf_counter() - wall
+            return row
         lin, res = critical_speeds(model, point.method, extra["v_max"], crit, v_start=extra["v_start"],
-                                   neutral=extra["neutral"], orbit_step=extra["orbit_step"], hopf=extra["hopf"])
+                                   neutral=extra["neutral"], orbit_step=extra["orbit_step"], hopf=extra["hopf"],
+                                   seed_speeds=tuple(extra["seed_speeds"]))
         f = next((h.frequency for h in lin.hopf if h.direction > 0), math.nan)
         runs = res.run.get("orbit_runs", len(res.speeds)) if point.method == "orbit" else len(res.speeds)
         row.update({"v_linear_m_s": float(lin.v_linear), "v_nonlinear_m_s": float(res.v_nonlinear),
@@ -68,6 +73,19 @@ def compute_point(point: StudyPoint) -> dict:
         row["message"] = f"{stage}: {type(exc).__name__}: {exc}"
     row["wall_s"] = time.perf_counter() - wall
     return row
+
+
+def _linear_only(model, crit, extra: dict) -> dict:
+    """The columns of a ``linear`` point: the eigenvalue scan alone (status from the scan)."""
+    from ..engine.derailment import NADAL_LIMIT
+    from ..stability.linear import linear_critical_speed
+
+    v_max = extra["v_max"]
+    lin = linear_critical_speed(model, crit.v_min, v_max, n=max(10, int((v_max - crit.v_min) / 5) + 1),
+                                neutral=extra["neutral"], y_over_q_limit=NADAL_LIMIT)
+    f = next((h.frequency for h in lin.hopf if h.direction > 0), math.nan)
+    return {"v_linear_m_s": float(lin.v_linear), "status": lin.status, "message": lin.message,
+            "linear_status": lin.status, "hunting_frequency_hz": float(f)}
 
 
 @dataclass

@@ -4,7 +4,7 @@ A :class:`StudySpec` is plain data (frozen); :func:`load_study` reads one from T
 
     [study]
     name = "five classes"
-    methods = ["continuation"]            # continuation, ramping, sweep, orbit
+    methods = ["continuation"]            # continuation, ramping, sweep, orbit; linear: eigenvalues only
     tracks = ["straight", "curve:R=600,h=0.15"]   # as `railmbs critical --track`
     # or: five_objects = true             # straight + the eight radii of the five-objects study
 
@@ -42,8 +42,11 @@ from ..track.route import H_MAX, CircularCurve, RouteError, balance_speed, balan
 
 #: radii (m) of the five-objects study (../shared/references/critical_speeds.md §3)
 FIVE_OBJECTS_RADII = (300.0, 600.0, 900.0, 1200.0, 2000.0, 4000.0, 6000.0, 10000.0)
+#: the method of a point that computes only the linear critical speed (eigenvalue scan)
+LINEAR = "linear"
 #: options of a point besides the CriticalSpeedOptions fields, with their defaults
-EXTRA_OPTIONS = {"v_max": 160.0, "v_start": None, "neutral": 1e-5, "orbit_step": 2.5e-4, "hopf": True}
+EXTRA_OPTIONS = {"v_max": 160.0, "v_start": None, "neutral": 1e-5, "orbit_step": 2.5e-4, "hopf": True,
+                 "seed_speeds": ()}
 
 
 class StudyError(ValueError):
@@ -101,7 +104,8 @@ class StudyPoint:
 
     ``options``: sorted (name, value) pairs of :class:`CriticalSpeedOptions` fields (SI) and the
     extra options ``v_max`` (m/s, top of the eigenvalue scan), ``v_start`` (m/s, None: 1.05 times
-    the linear critical speed), ``neutral`` (1/s), ``orbit_step`` (s), ``hopf``."""
+    the linear critical speed), ``neutral`` (1/s), ``orbit_step`` (s), ``hopf``, ``seed_speeds`` (m/s,
+    the orbit method's seeding runs)."""
 
     vehicle: VehicleCase
     params: tuple
@@ -153,9 +157,9 @@ class StudySpec:
                 parse_track(t)
             except RouteError as exc:
                 raise StudyError(f"study track {t!r}: {exc}") from None
-        bad = [m for m in self.methods if m not in METHODS]
+        bad = [m for m in self.methods if m not in (*METHODS, LINEAR)]
         if bad or not self.methods:
-            raise StudyError(f"study methods must be among {METHODS}, got {list(self.methods)}")
+            raise StudyError(f"study methods must be among {(*METHODS, LINEAR)}, got {list(self.methods)}")
         grid = tuple((k, tuple(v)) for k, v in dict(self.grid).items())
         for k, v in grid:
             if not v:

@@ -7,9 +7,10 @@ from .chaos import ChaosResult, chaos_with_convergence, polynomial_chaos, surrog
 from .models import CriticalSpeedModel, FunctionModel, evaluate
 from .montecarlo import MonteCarloResult, monte_carlo, sample_statistics, unit_samples
 from .parameters import UncertainParameter, UncertaintyError, joint, normal, parse_parameter, relative, uniform
+from .run import UQ_METHODS, UQResult, UQSpec, load_uq, run_uq, uq_from_dict
 from .sobol import SobolResult, saltelli_sobol
 
-__all__ = ["ChaosResult", "CriticalSpeedModel", "FunctionModel", "MonteCarloResult", "SobolResult",
-           "UncertainParameter", "UncertaintyError", "chaos_with_convergence", "evaluate", "joint", "monte_carlo",
-           "normal", "parse_parameter", "polynomial_chaos", "relative", "saltelli_sobol", "sample_statistics",
-           "surrogate_minimum", "uniform", "unit_samples"]
+__all__ = ["UQ_METHODS", "ChaosResult", "CriticalSpeedModel", "FunctionModel", "MonteCarloResult", "SobolResult",
+           "UQResult", "UQSpec", "UncertainParameter", "UncertaintyError", "chaos_with_convergence", "evaluate",
+           "joint", "load_uq", "monte_carlo", "normal", "parse_parameter", "polynomial_chaos", "relative", "run_uq",
+           "saltelli_sobol", "sample_statistics", "surrogate_minimum", "uniform", "unit_samples", "uq_from_dict"]
