@@ -230,3 +230,28 @@ def test_bad_uq_specs_are_named(tmp_path, edit, match):
     spec.write_text(edit(SPEC))
     with pytest.raises(uq.UncertaintyError, match=match):
         uq.load_uq(spec)
+
+
+@pytest.mark.slow
+def test_acceptance_speed_equals_the_minimum_of_the_chaos_surrogate():
+    """True's acceptance speed (the minimum of v_n over the parameter box, from a 2 x 2 grid of
+    searches) against the minimum of an order-2 chaos surrogate of the same v_n (continuation,
+    8 s runs) over the same box: 41.18 and 41.17 m/s here, at the same corner."""
+    from railmbs.vehicles import cooperrider
+
+    from railmbs.stability.acceptance import acceptance_speed
+    from railmbs.stability.runs import CriticalSpeedOptions
+
+    box = {"ky": (0.8e6, 1.2e6), "kpsi": (0.8e6, 1.2e6)}
+    params = [uq.uniform("ky", *box["ky"], "N/m"), uq.uniform("kpsi", *box["kpsi"], "N m/rad")]
+    model = uq.CriticalSpeedModel("cooperrider:wickens_a_flanged", executor="serial",
+                                  options={"v_min": 10.0, "v_max": 80.0, "t_run": 8.0})
+    chaos = uq.polynomial_chaos(model, params, 2)
+    assert chaos.status == "converged"
+    v_min, where = uq.surrogate_minimum(chaos, params)
+    acc = acceptance_speed(cooperrider.wickens_a_flanged, {k: list(v) for k, v in box.items()}, v_min=10.0,
+                           v_max=80.0, options=CriticalSpeedOptions(t_run=8.0, v_min=10.0))
+    assert acc.status == "converged"
+    assert abs(v_min - acc.v_acceptance) < 0.1  # the searches' resolution
+    assert where == pytest.approx(acc.worst, rel=1e-3)
+    assert chaos.mean - v_min > 3.0  # the box matters: the minimum is well below the mean
