@@ -297,3 +297,12 @@ def nonlinear_critical_speed(w: FrictionWheelset, v_start: float, v_min: float =
             hi, hunt_state = mid, sol.y[:, -1]
     return WheelsetContinuation(hi, speeds, amps, "converged",
                                 f"hunting down to {hi:.2f} m/s, none at {lo:.2f} m/s (resolution {resolution} m/s)")
+
+
+def hunting_amplitude(w: FrictionWheelset, V: float, t_run: float = 30.0, x0=(8e-3, 0.0, 0.0, 0.0),
+                      fraction: float = 0.2) -> float:
+    """Lateral amplitude (m, half peak-to-peak over the last ``fraction`` of the run) after
+    ``t_run`` s at speed V (m/s) from x0: the size of the limit cycle the wheelset settles on (a
+    scalar of a run for UQ; NaN if the run failed)."""
+    tr = w.simulate(V, t_run, x0, every=20)
+    return amplitude(tr, fraction) if tr.success else math.nan

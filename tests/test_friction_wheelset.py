@@ -132,3 +132,37 @@ def test_chaos_of_the_linear_critical_speed_converges_with_the_order_and_agrees_
     assert c.mean == pytest.approx(f.mean, rel=1e-6) and c.std == pytest.approx(f.std, rel=1e-5)
     for k in ("Ks", "conicity"):
         assert c.sobol_first[k] == pytest.approx(f.sobol_first[k], abs=1e-5)
+
+
+def test_frictionless_bifurcation_is_supercritical_so_v_n_is_the_hopf_speed():
+    """With the source's constant conicity and saturating creep the hunting branch grows from the
+    Hopf point (0.70 mm at V_c, 3.6 mm at 1.02 V_c in 20 s runs): from 8 mm at 0.98 V_c the motion
+    dies out, so no hunting exists below V_c and v_n = v_linear for this model."""
+    w = FrictionWheelset().without_friction()
+    vc = w.linear_critical_speed()
+    above = amplitude(w.simulate(1.02 * vc, 20.0, (8e-3, 0, 0, 0), every=20))
+    below = amplitude(w.simulate(0.98 * vc, 20.0, (8e-3, 0, 0, 0), every=20))
+    assert 2e-3 < above < 6e-3
+    assert below < 1e-4
+
+
+@pytest.mark.slow
+def test_chaos_and_monte_carlo_agree_on_the_limit_cycle_amplitude():
+    """A nonlinear quantity of the dry-friction wheelset: its hunting amplitude at 125 m/s (above
+    the Hopf speed for every parameter value) with uncertain K_s (+-10 %) and mu_d (0.1-0.2). The
+    chaos expansion converges (tol 1e-3 of the std) and its mean and standard deviation lie in the
+    99 % intervals of 200 Latin hypercube runs (measured: chaos 11.759 mm / 2.017 mm from 29 runs)."""
+    from railmbs.friction_wheelset import hunting_amplitude
+
+    w0 = FrictionWheelset()
+    params = [uq.relative("Ks", w0.Ks, 0.1, "N/m"), uq.uniform("mu_d", 0.1, 0.2, "-")]
+
+    def amp(Ks, mu_d):
+        return hunting_amplitude(FrictionWheelset(Ks=Ks, mu_d=mu_d), 125.0)
+
+    c = uq.chaos_with_convergence(amp, params, orders=range(1, 6), tol=1e-3)
+    assert c.status == "converged", c.message
+    mc = uq.monte_carlo(amp, params, 200, rule="latin_hypercube", seed=2)
+    assert mc.mean_interval[0] < c.mean < mc.mean_interval[1]
+    assert mc.std_interval[0] < c.std < mc.std_interval[1]
+    assert c.sobol_total["Ks"] > 0.9  # the spring sets the distance from the Hopf point
