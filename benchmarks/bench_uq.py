@@ -47,8 +47,9 @@ def main(argv=None) -> None:
     eps = max(abs(c.history[-1][2] - c.history[-2][2]), 1e-3 * c.std) if len(c.history) > 1 else 1e-3 * c.std
     n_needed = int((2.5758 * c.std / eps) ** 2) + 1
     per_eval = t_mc / mc.n_evaluations
+    hist = [(o, n, round(m, 4), round(s, 4)) for o, n, m, s in c.history]
     print(f"chaos: {c.status}, order {c.order}, {c.n_evaluations} evaluations, {t_chaos:.1f} s wall; mean "
-          f"{c.mean:.4f} m/s, std {c.std:.4f} m/s; history {[(o, n, round(m, 4), round(s, 4)) for o, n, m, s in c.history]}")
+          f"{c.mean:.4f} m/s, std {c.std:.4f} m/s; history {hist}")
     print("Sobol total: " + ", ".join(f"{k} {v:.4f}" for k, v in c.sobol_total.items()))
     print(f"Monte Carlo: {mc.n_evaluations} evaluations, {t_mc:.1f} s wall; mean {mc.mean:.4f} "
           f"({mc.mean_interval[0]:.4f}-{mc.mean_interval[1]:.4f}), std {mc.std:.4f} "
