@@ -100,3 +100,21 @@ def test_car_flange_cycle_ends_where_the_trucks_does(cooperrider):
     for amps in (car, truck):
         assert min(amps[:3]) > 6e-3  # hunting in flange contact down to 58 m/s
         assert amps[3] < 1e-3  # gone (or going) at 57.5 m/s
+
+
+def test_uq_suspension_parameters_reach_the_model(cooperrider):
+    """The truck's UQ parameters (K1, K2, D6) are the springs and dampers of the model: a 10 % stiffer
+    primary longitudinal spring raises the linear critical speed (109.3 -> 112.5 m/s measured with the
+    smoothed table), the lateral one barely moves it, and bad values name parameter and unit."""
+    from railmbs.stability import linear_critical_speed
+
+    def v_lin(**kw):
+        model = assemble(cooperrider.truck(smoothing=1e-4, **kw), 10.0)
+        return linear_critical_speed(model, 90.0, 130.0, n=9).v_linear
+
+    base = v_lin()
+    assert v_lin(primary_longitudinal_stiffness=1.1 * cooperrider.K2) > base + 1.5
+    assert abs(v_lin(primary_lateral_stiffness=1.1 * cooperrider.K1) - base) < 0.5
+    for name, unit in (("primary_lateral_stiffness", "N/m"), ("yaw_damping", r"N s/m")):
+        with pytest.raises(ValueError, match=rf"{name} must be zero or positive \({unit}\)"):
+            cooperrider.truck(**{name: -1.0})

@@ -166,3 +166,20 @@ def test_chaos_and_monte_carlo_agree_on_the_limit_cycle_amplitude():
     assert mc.mean_interval[0] < c.mean < mc.mean_interval[1]
     assert mc.std_interval[0] < c.std < mc.std_interval[1]
     assert c.sobol_total["Ks"] > 0.9  # the spring sets the distance from the Hopf point
+
+
+def test_uq_example_wheelset_part(tmp_path, capsys):
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).parents[1] / "examples" / "uq_critical_speed.py"
+    spec = importlib.util.spec_from_file_location("uq_example", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    mod.main(["--truck", "none", "--samples", "400", "--out", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert "UQ wheelset, K_s uniform +-20 %" in out and "from 400 runs" in out
+    assert (tmp_path / "wheelset_v_linear.png").stat().st_size > 0
+    mc, chaos = mod.wheelset_study(400, seed=3)
+    assert mc.mean_interval[0] < chaos.mean < mc.mean_interval[1]
+    assert chaos.std == pytest.approx(6.880, abs=0.01)  # 30-point Gauss quadrature of the Hopf speed: 6.8804
