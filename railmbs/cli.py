@@ -353,6 +353,27 @@ def bifurcation(
                 fh.write(f"{v:.6g},{a:.6g}\n")
 
 
+def _executor_choice(workers: int, executor: str, scheduler: str | None) -> str:
+    """The executor of ``--workers``, ``--executor`` and ``--scheduler`` (checked)."""
+    if workers < 1:
+        _fail(f"--workers must be at least 1, got {workers}")
+    if executor not in ("local", "dask", "serial"):
+        _fail(f"--executor must be local, dask or serial, got {executor!r}")
+    return "dask" if scheduler else executor
+
+
+def _bar_update(bar):
+    """A progress(done, running, failed, total) callback drawing on the tqdm ``bar``."""
+
+    def update(done, running, failed, total):
+        bar.total = total
+        bar.n = done
+        bar.set_postfix_str(f"running {running}, failed {failed}")
+        bar.refresh()
+
+    return update
+
+
 @app.command("study")
 def study(
     spec: Path = typer.Argument(..., help="study spec (TOML; see railmbs.study.spec)"),
@@ -376,22 +397,12 @@ def study(
         sp = load_study(spec)
     except StudyError as exc:
         _fail(str(exc))
-    if workers < 1:
-        _fail(f"--workers must be at least 1, got {workers}")
-    if executor not in ("local", "dask", "serial"):
-        _fail(f"--executor must be local, dask or serial, got {executor!r}")
-    if scheduler:
-        executor = "dask"
+    executor = _executor_choice(workers, executor, scheduler)
     target = out if out is not None else spec.parent / spec.stem
     n = len(sp.points())
     typer.echo(f"railmbs {__version__}: study {sp.name!r}, {n} point(s), results in {target}")
     bar = tqdm(total=n, unit="point", desc=sp.name)
-
-    def update(done, running, failed, total):
-        bar.n = done
-        bar.set_postfix_str(f"running {running}, failed {failed}")
-        bar.refresh()
-
+    update = _bar_update(bar)
     try:
         res = run_study(sp, target, executor=executor, workers=workers, scheduler=scheduler, progress=update,
                         retry_failed=retry_failed)
@@ -424,23 +435,12 @@ def uq_command(
         sp = load_uq(spec)
     except UncertaintyError as exc:
         _fail(str(exc))
-    if workers < 1:
-        _fail(f"--workers must be at least 1, got {workers}")
-    if executor not in ("local", "dask", "serial"):
-        _fail(f"--executor must be local, dask or serial, got {executor!r}")
-    if scheduler:
-        executor = "dask"
+    executor = _executor_choice(workers, executor, scheduler)
     target = out if out is not None else spec.parent / spec.stem
     typer.echo(f"railmbs {__version__}: UQ {sp.name!r} ({sp.method}, {sp.quantity} of {sp.target} on {sp.track} "
                f"by {sp.search}); {len(sp.parameters)} uncertain parameter(s); results in {target}")
     bar = tqdm(unit="evaluation", desc=sp.name)
-
-    def update(done, running, failed, total):
-        bar.total = total
-        bar.n = done
-        bar.set_postfix_str(f"running {running}, failed {failed}")
-        bar.refresh()
-
+    update = _bar_update(bar)
     try:
         res = run_uq(sp, target, executor=executor, workers=workers, scheduler=scheduler, progress=update,
                      plots=plots)

@@ -17,6 +17,13 @@ def _plt():
     return plt
 
 
+def _save(plt, fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def plot_distribution(res, spec, table, path: Path) -> Path:
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.5, 4))
@@ -37,10 +44,7 @@ def plot_distribution(res, spec, table, path: Path) -> Path:
     ax.set_ylabel("probability density (s/m)")
     ax.set_title(f"{spec.name}: {spec.method}")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def plot_sobol(res, spec, path: Path) -> Path:
@@ -57,10 +61,7 @@ def plot_sobol(res, spec, path: Path) -> Path:
     ax.set_ylabel(f"Sobol index of {spec.quantity} (-)")
     ax.set_ylim(0, 1.05)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def plot_parameters(table, spec, path: Path) -> Path:
@@ -74,7 +75,4 @@ def plot_parameters(table, spec, path: Path) -> Path:
             ax.plot(table[n][~ok], np.full((~ok).sum(), np.nan), "x")
         ax.set_xlabel(f"{n} ({p.unit})" if p.unit else n, fontsize=8)
         ax.set_ylabel(f"{spec.quantity} (m/s)", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
