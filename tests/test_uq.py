@@ -255,3 +255,37 @@ def test_acceptance_speed_equals_the_minimum_of_the_chaos_surrogate():
     assert abs(v_min - acc.v_acceptance) < 0.1  # the searches' resolution
     assert where == pytest.approx(acc.worst, rel=1e-3)
     assert chaos.mean - v_min > 3.0  # the box matters: the minimum is well below the mean
+
+
+def test_a_killed_uq_run_resumes_with_only_the_missing_evaluations(tmp_path):
+    import json
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from railmbs.study import PointStore
+
+    spec = tmp_path / "w.toml"
+    spec.write_text(SPEC)
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "railmbs", "uq", str(spec), "--out", str(out), "--executor", "serial", "--no-plots"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
+    store = PointStore(out)
+    deadline = time.time() + 300
+    while len(store.keys()) < 8 and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    first = {k: store.path(k).stat().st_mtime_ns for k in store.keys()}
+    assert 8 <= len(first) < 29, f"kill came too late or too early: {len(first)} evaluations stored"
+    assert not (out / "wickens_A.json").exists()
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert all(store.path(k).stat().st_mtime_ns == t for k, t in first.items())  # not recomputed
+    assert len(store.keys()) == 29
+    resumed = json.loads((out / "wickens_A.json").read_text())
+    whole = uq.run_uq(uq.load_uq(spec), tmp_path / "whole", executor="serial", plots=False).summary
+    for k in ("mean", "std", "order", "n_evaluations", "sobol_first", "sobol_total", "status"):
+        assert resumed[k] == whole[k]
