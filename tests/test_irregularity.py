@@ -132,3 +132,21 @@ def test_steady_states_and_linearisations_use_the_design_track():
     # but a run sees it: the wheelset moves from rest
     tr = simulate(irregular, 0.5, speed=30.0, output_step=0.01)
     assert np.ptp(tr.q[:, list(irregular.coordinate_names).index("wheelset.y")]) > 1e-4
+
+
+def test_track_strings_carry_an_irregularity():
+    from railmbs.track import RouteError, parse_track
+
+    r = parse_track("straight+sin:lateral=0.002,wavelength=25")
+    assert r.is_straight and r.irregularity.sampler()(25.0 / 4)[0] == pytest.approx(2e-3, rel=1e-6)
+    c = parse_track("curve:R=1800,h=0.05+fra:class=5,seed=3,directions=lateral")
+    assert not c.is_straight and any(c.irregularity.lateral) and not any(c.irregularity.vertical)
+    assert c.irregularity.lateral == from_psd(lateral=fra_spectrum(5, "lateral"), seed=3).lateral
+    e = parse_track("straight+erri:level=low,seed=1,length=1000")
+    assert e.irregularity.length == pytest.approx(1000.0) and any(e.irregularity.vertical)
+    for bad, match in (("straight+fra:seed=1", "give the FRA track class"), ("straight+sin:lateral=x", "a number"),
+                       ("straight+erri:level=high,directions=gauge", "directions must be among"),
+                       ("straight+sin:amplitude=1", r"unknown parameter\(s\) \['amplitude'\]"),
+                       ("straight+bumps:a=1", "kind must be sin, fra or erri")):
+        with pytest.raises(RouteError, match=match):
+            parse_track(bad)

@@ -8,6 +8,7 @@ from .irregularity import (
     erri_spectrum,
     fra_spectrum,
     from_psd,
+    parse_irregularity,
     sinusoidal,
 )
 from .route import (
@@ -26,6 +27,6 @@ from .route import (
 )
 
 __all__ = ["CANT_BASE", "H_MAX", "CircularCurve", "FlexibleTrack", "IrregularityError", "Route", "RouteError",
-           "Straight", "TrackIrregularity", "TrackSpecError", "Transition", "erri_spectrum", "fra_spectrum", "from_psd",
-           "sinusoidal", "balance_speed", "balance_superelevation", "cant_deficiency", "parse_track",
-           "uncompensated_acceleration"]
+           "Straight", "TrackIrregularity", "TrackSpecError", "Transition", "balance_speed", "balance_superelevation",
+           "cant_deficiency", "erri_spectrum", "fra_spectrum", "from_psd", "parse_irregularity", "parse_track",
+           "sinusoidal", "uncompensated_acceleration"]

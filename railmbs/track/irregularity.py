@@ -243,3 +243,55 @@ def from_psd(lateral: Callable | None = None, vertical: Callable | None = None, 
     return TrackIrregularity(length / n, *map(tuple, cols), start=start, fade_in=fade_in,
                              description=description or f"PSD sample, seed {seed}, {wavelength_min:g}-"
                                                         f"{wavelength_max:g} m")
+
+
+def parse_irregularity(text: str) -> TrackIrregularity:
+    """An irregularity from a command-line description (lengths in m, angles in rad):
+
+    * ``sin:lateral=0.001,wavelength=20[,vertical=..,cross_level=..,start=..,fade_in=..]``;
+    * ``fra:class=5[,seed=0,directions=lateral/vertical/cross_level,length=2000,ds=0.1,
+      wavelength_min=3,wavelength_max=150,start=0,fade_in=10]``;
+    * ``erri:level=high[, the same options]``.
+
+    ``directions`` (slash-separated) defaults to ``lateral/vertical``."""
+    kind, _, rest = text.partition(":")
+    kind = kind.strip().lower()
+    opts = {}
+    for item in filter(None, (q.strip() for q in rest.split(","))):
+        key, eq, val = item.partition("=")
+        if not eq:
+            raise IrregularityError(f"irregularity parameter {item!r} must be KEY=VALUE")
+        opts[key.strip()] = val.strip()
+
+    def num(key, default, conv=float):
+        try:
+            return conv(opts.pop(key)) if key in opts else default
+        except ValueError:
+            raise IrregularityError(f"irregularity {text!r}: {key} must be a number") from None
+
+    if kind == "sin":
+        irr = sinusoidal(num("lateral", 0.0), num("vertical", 0.0), num("cross_level", 0.0), num("wavelength", 20.0),
+                         num("ds", 0.05), num("start", 0.0), num("fade_in", 0.0))
+    elif kind in ("fra", "erri"):
+        if kind == "fra":
+            level = num("class", None, int)
+            if level is None:
+                raise IrregularityError(f"irregularity {text!r}: give the FRA track class, e.g. fra:class=5")
+        else:
+            level = opts.pop("level", None)
+            if level is None:
+                raise IrregularityError(f"irregularity {text!r}: give the ERRI level, e.g. erri:level=high")
+        dirs = opts.pop("directions", "lateral/vertical").split("/")
+        bad = [d for d in dirs if d not in DIRECTIONS]
+        if bad:
+            raise IrregularityError(f"irregularity {text!r}: directions must be among {DIRECTIONS}, got {bad}")
+        make = fra_spectrum if kind == "fra" else erri_spectrum
+        spectra = {d: make(level, d) for d in dirs}
+        irr = from_psd(**spectra, length=num("length", 2000.0), ds=num("ds", 0.1), seed=num("seed", 0, int),
+                       wavelength_min=num("wavelength_min", 3.0), wavelength_max=num("wavelength_max", 150.0),
+                       start=num("start", 0.0), fade_in=num("fade_in", 10.0), description=text)
+    else:
+        raise IrregularityError(f"irregularity {text!r}: kind must be sin, fra or erri")
+    if opts:
+        raise IrregularityError(f"irregularity {text!r}: unknown parameter(s) {sorted(opts)}")
+    return irr

@@ -323,7 +323,18 @@ def cant_deficiency(radius: float, speed: float, superelevation: float, cant_bas
 
 def parse_track(text: str) -> Route:
     """Route from a command-line description: ``straight``, ``curve:R=1800,h=0.045[,dir=right]``
-    (a constant curve: R in m, h in m) or ``entry:R=1800,h=0.045,ST=500,TC=100,CC=500``."""
+    (a constant curve: R in m, h in m) or ``entry:R=1800,h=0.045,ST=500,TC=100,CC=500``, each
+    optionally followed by ``+IRREGULARITY`` (:func:`railmbs.track.irregularity.parse_irregularity`,
+    e.g. ``straight+fra:class=5,seed=1`` or ``straight+sin:lateral=0.001,wavelength=20``)."""
+    base, plus, irr_text = text.partition("+")
+    if plus:
+        from .irregularity import IrregularityError, parse_irregularity
+
+        try:
+            irr = parse_irregularity(irr_text)
+        except IrregularityError as exc:
+            raise RouteError(str(exc)) from None
+        return parse_track(base).with_irregularity(irr)
     kind, _, rest = text.partition(":")
     kind = kind.strip().lower()
     if kind == "straight":
