@@ -39,7 +39,7 @@ def main(argv=None) -> None:
                                          executor="local", workers=args.workers)
 
         t0 = time.perf_counter()
-        c = uq.chaos_with_convergence(model("chaos"), params, orders=range(1, 5), tol=1e-3)
+        c = uq.chaos_with_convergence(model("chaos"), params, orders=range(1, 4), tol=1e-3)
         t_chaos = time.perf_counter() - t0
         t0 = time.perf_counter()
         mc = uq.monte_carlo(model("mc"), params, args.mc, seed=1)
