@@ -44,21 +44,22 @@ def main(argv=None) -> None:
         t0 = time.perf_counter()
         mc = uq.monte_carlo(model("mc"), params, args.mc, seed=1)
         t_mc = time.perf_counter() - t0
-    eps = max(abs(c.history[-1][2] - c.history[-2][2]), 1e-3 * c.std) if len(c.history) > 1 else 1e-3 * c.std
-    n_needed = int((2.5758 * c.std / eps) ** 2) + 1
     per_eval = t_mc / mc.n_evaluations
-    hist = [(o, n, round(m, 4), round(s, 4)) for o, n, m, s in c.history]
+    hist = [(o, n, round(m, 4), round(sd, 4)) for o, n, m, sd in c.history]
     print(f"chaos: {c.status}, order {c.order}, {c.n_evaluations} evaluations, {t_chaos:.1f} s wall; mean "
-          f"{c.mean:.4f} m/s, std {c.std:.4f} m/s; history {hist}")
+          f"{c.mean:.4f} m/s, std {c.std:.4f} m/s; history (order, evaluations, mean, std) {hist}")
     print("Sobol total: " + ", ".join(f"{k} {v:.4f}" for k, v in c.sobol_total.items()))
-    print(f"Monte Carlo: {mc.n_evaluations} evaluations, {t_mc:.1f} s wall; mean {mc.mean:.4f} "
-          f"({mc.mean_interval[0]:.4f}-{mc.mean_interval[1]:.4f}), std {mc.std:.4f} "
+    print(f"Monte Carlo: {mc.n_evaluations} evaluations, {t_mc:.1f} s wall ({per_eval:.2f} s each); mean "
+          f"{mc.mean:.4f} ({mc.mean_interval[0]:.4f}-{mc.mean_interval[1]:.4f}), std {mc.std:.4f} "
           f"({mc.std_interval[0]:.4f}-{mc.std_interval[1]:.4f}) m/s")
-    print(f"accuracy of the chaos mean (its last change, at least 1e-3 std): {eps:.2e} m/s; Monte Carlo needs "
-          f"N = {n_needed} samples for a 99 % interval that narrow")
-    print(f"ratio MC/chaos: evaluations {n_needed / c.n_evaluations:.0f}x, wall time (at {per_eval:.2f} s per "
-          f"evaluation) {n_needed * per_eval / t_chaos:.0f}x; measured {args.mc} MC runs: "
-          f"{t_mc / t_chaos:.2f}x the chaos wall time")
+    print("accuracy eps (m/s) | chaos: evaluations of the lowest order with mean and std within eps of the "
+          "highest | MC: N for a 99 % interval of the mean of half-width eps | ratio of evaluations")
+    for eps in (0.1, 0.05, 0.01):
+        n_chaos = next((sum(h[1] for h in c.history[:i + 1]) for i, h in enumerate(c.history)
+                        if abs(h[2] - c.mean) < eps and abs(h[3] - c.std) < eps), c.n_evaluations)
+        n_mc = int((2.5758 * c.std / eps) ** 2) + 1
+        print(f"{eps:g} | {n_chaos} | {n_mc} | {n_mc / n_chaos:.0f}x (MC wall at {per_eval:.2f} s each: "
+              f"{n_mc * per_eval / 3600:.1f} h)")
 
 
 if __name__ == "__main__":
