@@ -84,6 +84,7 @@ def _hold_chain(model, speeds, t_hold=30.0):
 
 
 @pytest.mark.slow
+@pytest.mark.validation  # on demand: 270-394 s of CI time; measured results in its docstring
 def test_car_flange_cycle_ends_where_the_trucks_does(cooperrider):
     """Issue 16: our car's run-based v_n (63.44 m/s in 10 s runs from 120 m/s) lay above the truck's
     and more than 10 % above the DYTSI code's. Followed down from the flange cycle at 65 m/s (7.5 mm,

@@ -217,6 +217,8 @@ def run_uq(spec: UQSpec, out: str | Path, executor="local", workers: int = 1, sc
         bp = json.loads(r["params"])
         if r["target"] != spec.target or r["track"] != spec.track or r["method"] != spec.search:
             continue
+        if r["options"] != json.dumps(dict(spec.options), sort_keys=True):
+            continue
         if any(bp.get(k) != v for k, v in spec.params) or not all(n in bp for n in names):
             continue
         ok = r["status"] == "converged" or spec.quantity == "v_linear"
