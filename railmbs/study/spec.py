@@ -219,16 +219,20 @@ def study_from_dict(data: dict) -> StudySpec:
                      tuple(data.get("options", {}).items()), name)
 
 
-def load_study(path: str | Path) -> StudySpec:
-    """Read a study spec from a TOML file."""
+def read_toml(path: str | Path, what: str, error: type[Exception]) -> dict:
+    """The TOML file ``path`` as a dict; a missing or invalid file raises ``error`` naming ``what``."""
     p = Path(path)
     if not p.is_file():
-        raise StudyError(f"study spec {str(p)!r} does not exist")
+        raise error(f"{what} {str(p)!r} does not exist")
     try:
-        data = tomllib.loads(p.read_text())
+        return tomllib.loads(p.read_text())
     except tomllib.TOMLDecodeError as exc:
-        raise StudyError(f"study spec {str(p)!r} is not valid TOML: {exc}") from None
-    return study_from_dict(data)
+        raise error(f"{what} {str(p)!r} is not valid TOML: {exc}") from None
+
+
+def load_study(path: str | Path) -> StudySpec:
+    """Read a study spec from a TOML file."""
+    return study_from_dict(read_toml(path, "study spec", StudyError))
 
 
 def spec_dict(spec: StudySpec) -> dict:

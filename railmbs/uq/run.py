@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -127,14 +126,10 @@ def uq_from_dict(data: dict) -> UQSpec:
 
 
 def load_uq(path: str | Path) -> UQSpec:
-    p = Path(path)
-    if not p.is_file():
-        raise UncertaintyError(f"UQ spec {str(p)!r} does not exist")
-    try:
-        data = tomllib.loads(p.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise UncertaintyError(f"UQ spec {str(p)!r} is not valid TOML: {exc}") from None
-    return uq_from_dict(data)
+    """Read a UQ spec from a TOML file."""
+    from ..study.spec import read_toml
+
+    return uq_from_dict(read_toml(path, "UQ spec", UncertaintyError))
 
 
 @dataclass
