@@ -255,7 +255,7 @@ def critical_summary(name: str, lin, res) -> str:
     def fmt(v):
         return "      -" if not (v == v) else f"{v:7.2f} m/s ({v * 3.6:6.1f} km/h)"
 
-    f = next((h.frequency for h in lin.hopf if h.direction > 0), float("nan"))
+    f = lin.frequency
     lines = [
         "",
         f"  vehicle                 {name}",

@@ -236,67 +236,11 @@ def _rk4(p, V, x0, t0, dt, n, every):
     return ts[:k], xs[:k]
 
 
-@dataclass
-class WheelsetContinuation:
-    """Result of :func:`nonlinear_critical_speed`: ``v_nonlinear`` (m/s), the speeds run and the
-    lateral amplitude (m) at the end of each; ``status``/``message`` as elsewhere."""
-
-    v_nonlinear: float
-    speeds: list
-    amplitudes: list
-    status: str
-    message: str
-
-
 def amplitude(sol, fraction: float = 0.25) -> float:
     """Half the peak-to-peak lateral displacement (m) over the last ``fraction`` of a run."""
     y = sol.y[0]
     k = int(len(y) * (1 - fraction))
     return float(np.ptp(y[k:]) / 2)
-
-
-def nonlinear_critical_speed(w: FrictionWheelset, v_start: float, v_min: float = 1.0, step: float = 2.0,
-                             resolution: float = 0.1, t_run: float = 10.0, threshold: float = 1e-4,
-                             x0=(5e-3, 0.0, 0.0, 0.0)) -> WheelsetContinuation:
-    """Continuation down in speed: runs of ``t_run`` s at speeds from ``v_start`` (m/s) in steps of
-    ``step`` (m/s), each from the last state, until the lateral amplitude falls below
-    ``threshold`` (m); then bisection between the last hunting and the first decayed speed to
-    ``resolution`` (m/s), each from the last hunting state. On an irregular track (a > 0) the
-    forced response never decays: the threshold must be above it."""
-    if not v_start > v_min:
-        raise ValueError(f"v_start = {v_start} m/s must exceed v_min = {v_min} m/s")
-    speeds, amps = [], []
-    x, V, hunt_state, v_hunt = np.asarray(x0, float), v_start, None, None
-    while V >= v_min:
-        sol = w.simulate(V, t_run, x)
-        A = amplitude(sol)
-        speeds.append(V)
-        amps.append(A)
-        if not sol.success:
-            return WheelsetContinuation(math.nan, speeds, amps, "failed", f"integration failed at {V} m/s: "
-                                        f"{sol.message}")
-        if A < threshold:
-            break
-        hunt_state, v_hunt, x = sol.y[:, -1], V, sol.y[:, -1]
-        V -= step
-    else:
-        return WheelsetContinuation(math.nan, speeds, amps, "not_found", f"hunting down to v_min = {v_min} m/s")
-    if v_hunt is None:
-        return WheelsetContinuation(math.nan, speeds, amps, "not_found",
-                                    f"no hunting at the start speed {v_start} m/s (amplitude {A:.3g} m)")
-    lo, hi = V, v_hunt
-    while hi - lo > resolution:
-        mid = (lo + hi) / 2
-        sol = w.simulate(mid, t_run, hunt_state)
-        A = amplitude(sol)
-        speeds.append(mid)
-        amps.append(A)
-        if A < threshold:
-            lo = mid
-        else:
-            hi, hunt_state = mid, sol.y[:, -1]
-    return WheelsetContinuation(hi, speeds, amps, "converged",
-                                f"hunting down to {hi:.2f} m/s, none at {lo:.2f} m/s (resolution {resolution} m/s)")
 
 
 def hunting_amplitude(w: FrictionWheelset, V: float, t_run: float = 30.0, x0=(8e-3, 0.0, 0.0, 0.0),

@@ -291,12 +291,12 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
     from .solve import on_track_centre, static_equilibrium, steady_state
 
     model.equilibrium = np.zeros(len(names))
-    with model.design_track():
-        if vehicle.normal == "elastic" and find_equilibrium:
-            model.equilibrium, model.equilibrium_velocity = static_equilibrium(model)
-        if curved and find_equilibrium and model.track_is_curved():
-            # the elastic static equilibrium above started on the track centre line already
-            q0 = model.equilibrium if vehicle.normal == "elastic" else on_track_centre(model, model.equilibrium)
-            start = model.state_vector(q0)
-            model.equilibrium, model.equilibrium_velocity = steady_state(model, state=start)
+    # both solve on the design track (without the route's irregularity; see solve._newton_or_settle)
+    if vehicle.normal == "elastic" and find_equilibrium:
+        model.equilibrium, model.equilibrium_velocity = static_equilibrium(model)
+    if curved and find_equilibrium and model.track_is_curved():
+        # the elastic static equilibrium above started on the track centre line already
+        q0 = model.equilibrium if vehicle.normal == "elastic" else on_track_centre(model, model.equilibrium)
+        start = model.state_vector(q0)
+        model.equilibrium, model.equilibrium_velocity = steady_state(model, state=start)
     return model

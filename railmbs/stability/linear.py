@@ -55,6 +55,11 @@ class LinearStabilityResult:
         ups = [h.speed for h in self.hopf if h.direction > 0]
         return float(min(ups)) if ups else float("nan")
 
+    @property
+    def frequency(self) -> float:
+        """Frequency (Hz) of the first destabilising Hopf point found (nan if none)."""
+        return next((float(h.frequency) for h in self.hopf if h.direction > 0), float("nan"))
+
     def growth(self) -> np.ndarray:
         """Largest non-neutral real part (1/s) at each speed."""
         return np.array([_growth(ev, self.neutral) for ev in self.eigenvalues])

@@ -45,6 +45,14 @@ def start_speed(lin: LinearStabilityResult, v_max: float, v_start: float | None 
     return None, ""
 
 
+def linear_scan(model: Model, v_min: float, v_max: float, neutral: float = 1e-5,
+                y_over_q_limit: float | None = NADAL_LIMIT) -> LinearStabilityResult:
+    """The eigenvalue scan of a search on [``v_min``, ``v_max``] (m/s): a speed every 5 m/s, at
+    least 10; ``neutral`` (1/s) and ``y_over_q_limit`` (-) as in :func:`critical_speeds`."""
+    return linear_critical_speed(model, v_min, v_max, n=max(10, int((v_max - v_min) / 5) + 1), neutral=neutral,
+                                 y_over_q_limit=y_over_q_limit)
+
+
 def critical_speeds(model: Model, method: str = "continuation", v_max: float = 160.0,
                     options: CriticalSpeedOptions | None = None, v_start: float | None = None,
                     neutral: float = 1e-5, orbit_step: float = 2.5e-4, hopf: bool = True, seed_speeds: tuple = (),
@@ -66,8 +74,7 @@ def critical_speeds(model: Model, method: str = "continuation", v_max: float = 1
     opt = options or CriticalSpeedOptions()
     if not v_max > opt.v_min:
         raise ValueError(f"v_max = {v_max} m/s must exceed v_min = {opt.v_min} m/s")
-    lin = linear_critical_speed(model, opt.v_min, v_max, n=max(10, int((v_max - opt.v_min) / 5) + 1),
-                                neutral=neutral, y_over_q_limit=y_over_q_limit)
+    lin = linear_scan(model, opt.v_min, v_max, neutral, y_over_q_limit)
     v_lin = lin.v_linear
     v_start, note = start_speed(lin, v_max, v_start)
     if v_start is None:  # no Hopf point in a scan over the whole range, and no v_start given

@@ -63,11 +63,10 @@ def compute_point(point: StudyPoint) -> dict:
         lin, res = critical_speeds(model, point.method, extra["v_max"], crit, v_start=extra["v_start"],
                                    neutral=extra["neutral"], orbit_step=extra["orbit_step"], hopf=extra["hopf"],
                                    seed_speeds=tuple(extra["seed_speeds"]))
-        f = next((h.frequency for h in lin.hopf if h.direction > 0), math.nan)
         runs = res.run.get("orbit_runs", len(res.speeds)) if point.method == "orbit" else len(res.speeds)
         row.update({"v_linear_m_s": float(lin.v_linear), "v_nonlinear_m_s": float(res.v_nonlinear),
                     "status": res.status, "message": res.message, "linear_status": lin.status,
-                    "hunting_frequency_hz": float(f), "runs": int(runs),
+                    "hunting_frequency_hz": lin.frequency, "runs": int(runs),
                     "simulated_s": float(res.run.get("simulated_s", 0.0))})
     except Exception as exc:  # noqa: BLE001 - a failed point is a row, never the end of the study
         row["message"] = f"{stage}: {type(exc).__name__}: {exc}"
@@ -76,16 +75,12 @@ def compute_point(point: StudyPoint) -> dict:
 
 
 def _linear_only(model, crit, extra: dict) -> dict:
-    """The columns of a ``linear`` point: the eigenvalue scan alone (status from the scan)."""
-    from ..engine.derailment import NADAL_LIMIT
-    from ..stability.linear import linear_critical_speed
+    """The columns of a ``linear`` point: the search's eigenvalue scan alone (status from the scan)."""
+    from ..stability.search import linear_scan
 
-    v_max = extra["v_max"]
-    lin = linear_critical_speed(model, crit.v_min, v_max, n=max(10, int((v_max - crit.v_min) / 5) + 1),
-                                neutral=extra["neutral"], y_over_q_limit=NADAL_LIMIT)
-    f = next((h.frequency for h in lin.hopf if h.direction > 0), math.nan)
+    lin = linear_scan(model, crit.v_min, extra["v_max"], extra["neutral"])
     return {"v_linear_m_s": float(lin.v_linear), "status": lin.status, "message": lin.message,
-            "linear_status": lin.status, "hunting_frequency_hz": float(f)}
+            "linear_status": lin.status, "hunting_frequency_hz": lin.frequency}
 
 
 @dataclass
@@ -233,6 +228,7 @@ def run_study(spec: StudySpec, out: str | Path, executor="local", workers: int =
     return StudyResult(table, computed, reused, failed, csv, parquet)
 
 
-def _slug(name: str) -> str:
+def _slug(name: str, default: str = "study") -> str:
+    """``name`` as a file name stem (letters, digits, - and _; others become _)."""
     s = "".join(c if c.isalnum() or c in "-_" else "_" for c in name.strip())
-    return s or "study"
+    return s or default

@@ -27,6 +27,7 @@ class ChaosResult:
     run."""
 
     names: list
+    parameters: tuple
     order: int
     method: str
     expansion: object
@@ -48,17 +49,14 @@ class ChaosResult:
 
     def sample(self, n: int = 100_000, seed: int = 0) -> np.ndarray:
         """n values of the surrogate at random parameter samples (for its PDF and quantiles)."""
-        u = unit_samples(len(self.names), n, "random", seed)
-        X = np.vstack([self.distribution[i].inv(u[i]) for i in range(len(self.names))])
-        return self(X)
+        return self(from_unit(self.parameters, unit_samples(len(self.names), n, "random", seed)))
 
 
-def _nodes(params, dist, order: int, method: str, oversampling: float, seed: int):
+def _nodes(params, dist, order: int, method: str, oversampling: float, seed: int, n_terms: int):
     import chaospy as cp
 
     if method == "projection":
         return cp.generate_quadrature(order, dist, rule="gaussian")
-    n_terms = len(cp.generate_expansion(order, dist, normed=True))
     n = int(np.ceil(oversampling * n_terms))
     return from_unit(params, unit_samples(len(params), n, "latin_hypercube", seed)), None
 
@@ -68,8 +66,8 @@ def polynomial_chaos(model, params, order: int, method: str = "projection", over
     """Expansion of total degree ``order`` of ``model`` over the independent ``params``.
 
     ``projection``: Gaussian quadrature of ``order + 1`` points per parameter (tensor grid);
-    ``collocation``: least squares on ``oversampling`` times the number of terms (scrambled
-    Sobol points from ``seed``). An expansion is only fitted on finite values: with failed
+    ``collocation``: least squares on ``oversampling`` times the number of terms (Latin
+    hypercube points from ``seed``). An expansion is only fitted on finite values: with failed
     evaluations, projection fails and collocation drops them (status ``partial``)."""
     import chaospy as cp
 
@@ -82,17 +80,18 @@ def polynomial_chaos(model, params, order: int, method: str = "projection", over
         raise ValueError(f"oversampling must be at least 1 (samples per expansion term), got {oversampling}")
     dist = joint(params)
     names = [p.name for p in params]
-    nodes, weights = _nodes(params, dist, order, method, oversampling, seed)
+    expansion = cp.generate_expansion(order, dist, normed=True)
+    nodes, weights = _nodes(params, dist, order, method, oversampling, seed, len(expansion))
     nodes = np.atleast_2d(nodes)
     y = evaluate(model, names, nodes)
     ok = np.isfinite(y)
-    expansion = cp.generate_expansion(order, dist, normed=True)
     status, msg = "converged", f"order {order} {method}, {y.size} evaluations"
     if not ok.all():
         if method == "projection" or ok.sum() < len(expansion):
             nan = {n: np.nan for n in names}
-            return ChaosResult(names, order, method, None, dist, np.nan, np.nan, nan, dict(nan), nodes, y, y.size,
-                               "failed", f"{int((~ok).sum())} of {y.size} evaluations failed; {method} cannot fit")
+            return ChaosResult(names, tuple(params), order, method, None, dist, np.nan, np.nan, nan, dict(nan),
+                               nodes, y, y.size, "failed",
+                               f"{int((~ok).sum())} of {y.size} evaluations failed; {method} cannot fit")
         status, msg = "partial", msg + f"; {int((~ok).sum())} failed and left out"
     if method == "projection":
         poly = cp.fit_quadrature(expansion, nodes, weights, y)
@@ -103,8 +102,9 @@ def polynomial_chaos(model, params, order: int, method: str = "projection", over
         s1, st = np.atleast_1d(cp.Sens_m(poly, dist)), np.atleast_1d(cp.Sens_t(poly, dist))
     else:
         s1 = st = np.ones(1)
-    return ChaosResult(names, order, method, poly, dist, mean, std, dict(zip(names, map(float, s1), strict=True)),
-                       dict(zip(names, map(float, st), strict=True)), nodes, y, y.size, status, msg)
+    return ChaosResult(names, tuple(params), order, method, poly, dist, mean, std,
+                       dict(zip(names, map(float, s1), strict=True)), dict(zip(names, map(float, st), strict=True)),
+                       nodes, y, y.size, status, msg)
 
 
 def chaos_with_convergence(model, params, orders=range(1, 9), tol: float = 1e-3, method: str = "projection",

@@ -57,11 +57,23 @@ class CriticalSpeedModel:
     workers: int = 1
     scheduler: str | None = None
     progress: Callable | None = None
-    rows: list = field(default_factory=list, repr=False)
+    evaluated: dict = field(default_factory=dict, repr=False)  # key -> stored row, every call so far
 
     def __post_init__(self) -> None:
         if self.quantity not in QUANTITIES:
             raise UncertaintyError(f"quantity must be one of {sorted(QUANTITIES)} (m/s), got {self.quantity!r}")
+
+    @property
+    def rows(self) -> list:
+        """The stored row of every evaluation so far (all calls, in the order first evaluated)."""
+        return list(self.evaluated.values())
+
+    def value(self, row: dict) -> float:
+        """The quantity (m/s) of a stored row; NaN for a failed evaluation, or for v_n without a
+        converged search."""
+        ok = row["status"] == "converged" or self.quantity == "v_linear"
+        v = float(row.get(QUANTITIES[self.quantity], math.nan))
+        return v if ok and math.isfinite(v) else math.nan
 
     @property
     def name(self) -> str:
@@ -95,14 +107,9 @@ class CriticalSpeedModel:
         finally:
             if tmp is not None:
                 tmp.cleanup()
-        self.rows = rows
-        col = QUANTITIES[self.quantity]
-        out = []
-        for r in rows:
-            ok = r["status"] == "converged" if self.quantity == "v_nonlinear" else True
-            v = float(r.get(col, math.nan))
-            out.append(v if ok and math.isfinite(v) else math.nan)
-        return np.array(out)
+        for p, r in zip(points, rows, strict=True):
+            self.evaluated.setdefault(p.key, r)
+        return np.array([self.value(r) for r in rows])
 
 
 def evaluate(model, names: Sequence[str], X: np.ndarray) -> np.ndarray:

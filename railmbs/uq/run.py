@@ -200,30 +200,19 @@ def run_uq(spec: UQSpec, out: str | Path, executor="local", workers: int = 1, sc
         res = monte_carlo(model, params, spec.samples, rule=rule, seed=spec.seed)
     else:
         res = saltelli_sobol(model, params, spec.samples, seed=spec.seed)
-    # every evaluation of the run (all orders of a convergence run), from the store
-    from ..study import PointStore
-
-    store = PointStore(out)
-    rows = []
+    # every evaluation of the run (all orders of a convergence run)
     names = [p.name for p in params]
-    col = QUANTITIES[spec.quantity]
-    for key in sorted(store.keys()):
-        r = store.get(key)
+    rows = []
+    for r in model.rows:
         bp = json.loads(r["params"])
-        if r["target"] != spec.target or r["track"] != spec.track or r["method"] != spec.search:
-            continue
-        if r["options"] != json.dumps(dict(spec.options), sort_keys=True):
-            continue
-        if any(bp.get(k) != v for k, v in spec.params) or not all(n in bp for n in names):
-            continue
-        ok = r["status"] == "converged" or spec.quantity == "v_linear"
-        v = float(r.get(col, math.nan))
-        rows.append({**{n: bp[n] for n in names}, "value": v if ok else math.nan, "status": r["status"],
+        rows.append({**{n: bp[n] for n in names}, "value": model.value(r), "status": r["status"],
                      "v_linear_m_s": r.get("v_linear_m_s", math.nan), "message": r.get("message", ""),
-                     "wall_s": r.get("wall_s", math.nan), "key": key})
+                     "wall_s": r.get("wall_s", math.nan), "key": r["key"]})
     table = pd.DataFrame(rows)
     summary = _summary(spec, res, rows)
-    stem = "".join(c if c.isalnum() or c in "-_" else "_" for c in spec.name) or "uq"
+    from ..study.runner import _slug
+
+    stem = _slug(spec.name, "uq")
     files = [out / f"{stem}.json", out / f"{stem}_evaluations.csv"]
     files[0].write_text(json.dumps(_clean(summary), indent=1))
     table.to_csv(files[1], index=False)
