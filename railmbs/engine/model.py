@@ -9,10 +9,10 @@ nears its singularity. A free wheelset spin perturbation is a coordinate of its 
 ``<wheelset>.pitch``; the node's pitch, ``<wheelset>.axle pitch``, is held at 0): the spin angle
 drifts without bound while a wheelset hunts (its mean rolling radius changes), and as the node's
 middle Rxyz angle it would tilt the node's yaw axis. Suspensions are ``CartesianSpringDamper``
-(translations) and ``RigidBodySpringDamper`` (rotations). Wheel-rail forces are a Python user function
-per wheelset, which Exudyn includes in its linearisation (unlike load user functions): an
-``ObjectGenericODE2`` over the wheelset node, its spin coordinate and its track masses, or a
-``RigidBodySpringDamper`` where the wheelset has neither.
+(translations) and ``RigidBodySpringDamper`` (rotations). Wheel-rail forces are one Python user
+function for all wheelsets, which Exudyn includes in its linearisation (unlike load user functions):
+an ``ObjectGenericODE2`` over every wheelset node with its spin coordinate and its track masses,
+with a Jacobian user function (:mod:`railmbs.engine.wheelrail_group`).
 """
 
 from __future__ import annotations
@@ -37,9 +37,9 @@ from exudyn.itemInterface import (
     ObjectGenericODE2,
     ObjectGround,
     ObjectRigidBody,
-    RigidBodySpringDamper,
     SensorNode,
 )
+from scipy.linalg import block_diag
 
 from ..track.route import Route
 from ..vehicle.specs import COORDINATES, VehicleSpec, Wheelset
@@ -47,6 +47,7 @@ from .elements import Assembly, add_element
 from .maxwell import add_maxwell_damper
 from .trackframe import TrackSampler, frame_loads
 from .wheelrail import SpeedProgram, WheelRailElement
+from .wheelrail_group import WheelRailGroup
 
 AXLE_PITCH = "axle pitch"  # name of a spinning wheelset's node pitch coordinate (held at 0)
 
@@ -147,15 +148,21 @@ class Model:
 
 
 def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool = True, route: Route | None = None,
-             position: float = 0.0) -> Model:
+             position: float = 0.0, wheel_rail_objects: str = "vehicle") -> Model:
     """Build the Exudyn model of ``vehicle`` at initial speed ``speed`` (m/s) on ``route`` (default:
     straight track), its reference point (x = 0) at route position ``position`` (m).
+
+    ``wheel_rail_objects``: ``"vehicle"`` (default) puts the contacts of all wheelsets into one Exudyn
+    object with a compiled Jacobian; ``"wheelset"`` is the earlier layout kept as the benchmarks'
+    baseline: one object per wheelset, differentiated numerically by Exudyn (same forces).
 
     With elastic normal contact, the static equilibrium under gravity is solved and stored in
     ``Model.equilibrium`` (the model starts from it); with kinematic contact the nominal position
     is the equilibrium on straight track. Where the track under the vehicle is curved or canted,
     the equilibrium is the stationary curving state there (:func:`~railmbs.engine.steady_state`).
     """
+    if wheel_rail_objects not in ("vehicle", "wheelset"):
+        raise ValueError(f"wheel_rail_objects must be 'vehicle' or 'wheelset', got {wheel_rail_objects!r}")
     if route is not None and not isinstance(route, Route):
         raise TypeError(f"route must be a railmbs.track.Route, got {type(route).__name__}")
     curved = route is not None and not route.is_straight
@@ -222,7 +229,7 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
         stiff = [w.name for w in vehicle.wheelsets if "z" not in w.free]
         if stiff:
             raise ValueError(f"{vehicle.name}: a vertical track mass needs the wheelsets' z free; held in {stiff}")
-    track_nodes = []
+    track_nodes, blocks = [], []
     for ws in vehicle.wheelsets:
         el = WheelRailElement(ws, vehicle.contact, vehicle.creep, vehicle.normal, vehicle.static_wheel_load, prog)
         el.free_mask = tuple(0.0 if node_coordinate(ws.name, c) in held else 1.0 for c in COORDINATES)
@@ -246,25 +253,33 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
             names += [f"{ws.name} track.{c}" for c in coords]
             el.track_dofs = len(coords)
         track_nodes += extra
-        if extra:
-            # a generic ODE2 object over (wheelset node, spin, track nodes): the contact forces on all
-            # of them in one user function; its mass matrix holds the spin inertia and the track masses
-            dim = 6 + el.spin_dofs + len(coords)
-            Mt, Kt, Dt = np.zeros((dim, dim)), np.zeros((dim, dim)), np.zeros((dim, dim))
-            if el.spin_dofs:
-                Mt[6, 6] = ws.inertia[1]
-            if coords:
-                k, fl = 6 + el.spin_dofs, flexible
-                Mt[k, k], Kt[k, k], Dt[k, k] = fl.lateral_mass, fl.lateral_stiffness, fl.lateral_damping
-                if fl.vertical:
-                    Mt[k + 1, k + 1], Kt[k + 1, k + 1], Dt[k + 1, k + 1] = (fl.vertical_mass, fl.vertical_stiffness,
-                                                                           fl.vertical_damping)
-            mbs.AddObject(ObjectGenericODE2(nodeNumbers=[nodes[ws.name], *extra], massMatrix=Mt, stiffnessMatrix=Kt,
-                                            dampingMatrix=Dt, forceUserFunction=el.generic_user_function))
-            continue
-        mg = mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground, localPosition=list(ws.position)))
-        mw = mbs.AddMarker(MarkerBodyRigid(bodyNumber=bodies[ws.name], localPosition=[0.0, 0.0, 0.0]))
-        mbs.AddObject(RigidBodySpringDamper(markerNumbers=[mg, mw], springForceTorqueUserFunction=el.user_function))
+        # the wheel-rail object's block of this wheelset: (wheelset node, spin, track nodes); its mass
+        # matrix holds the spin inertia and the track masses
+        dim = 6 + el.spin_dofs + len(coords)
+        Mt, Kt, Dt = np.zeros((dim, dim)), np.zeros((dim, dim)), np.zeros((dim, dim))
+        if el.spin_dofs:
+            Mt[6, 6] = ws.inertia[1]
+        if coords:
+            k, fl = 6 + el.spin_dofs, flexible
+            Mt[k, k], Kt[k, k], Dt[k, k] = fl.lateral_mass, fl.lateral_stiffness, fl.lateral_damping
+            if fl.vertical:
+                Mt[k + 1, k + 1], Kt[k + 1, k + 1], Dt[k + 1, k + 1] = (fl.vertical_mass, fl.vertical_stiffness,
+                                                                       fl.vertical_damping)
+        blocks.append((el, [nodes[ws.name], *extra], Mt, Kt, Dt))
+    group = None
+    if blocks and wheel_rail_objects == "vehicle":
+        # one generic ODE2 object over all wheelsets: the contact forces of the vehicle in one user
+        # function call, and their Jacobian (see railmbs.engine.wheelrail_group)
+        starts = np.cumsum([0] + [b[2].shape[0] for b in blocks[:-1]])
+        group = WheelRailGroup([b[0] for b in blocks], list(starts))
+        Mg, Kg, Dg = (block_diag(*[b[i] for b in blocks]) for i in (2, 3, 4))
+        mbs.AddObject(ObjectGenericODE2(nodeNumbers=[n for b in blocks for n in b[1]], massMatrix=Mg,
+                                        stiffnessMatrix=Kg, dampingMatrix=Dg, forceUserFunction=group.force,
+                                        jacobianUserFunction=group.jacobian))
+    for el, block_nodes, Mt, Kt, Dt in blocks if wheel_rail_objects == "wheelset" else ():
+        one = WheelRailGroup([el], [0])
+        mbs.AddObject(ObjectGenericODE2(nodeNumbers=block_nodes, massMatrix=Mt, stiffnessMatrix=Kt, dampingMatrix=Dt,
+                                        forceUserFunction=one.force))
     sensors = []
     for b in vehicle.bodies:
         for ovt in (exu.OutputVariableType.Coordinates, exu.OutputVariableType.Coordinates_t):
@@ -287,7 +302,7 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
     held_set = set(held)
     free_idx = np.array([i for i, nm in enumerate(names) if nm not in held_set], dtype=int)
     model = Model(vehicle, SC, mbs, nodes, tuple(names), free_idx, elements, prog, route=route,
-                  info={"sensors": sensors})
+                  info={"sensors": sensors, "wheel_rail": group})
     from .solve import on_track_centre, static_equilibrium, steady_state
 
     model.equilibrium = np.zeros(len(names))

@@ -515,6 +515,7 @@ class WheelRailElement:
         p[wk.P_KINEMATIC] = float(self.normal == "kinematic")
         p[wk.P_R0] = self.wheelset.r0
         p[wk.P_WHEEL_LOAD] = self.wheel_load
+        p[wk.P_R_CENTRE] = self.r_centre
         p[wk.P_SPEED] = np.nan
         p[wk.P_KA] = p[wk.P_KS] = p[wk.P_A_FRIC] = 1.0
         if linear:
@@ -660,13 +661,3 @@ class WheelRailElement:
             if self.track_dofs > 1:
                 out.append(-F[2])
         return out
-
-    def user_function(self, mbs, t, itemNumber, disp, rot, vel, angvel, *args):
-        """Exudyn ``springForceTorqueUserFunction``: returns minus the force and torque on the wheelset."""
-        self.calls += 1
-        F, M = self.forces(t, disp, rot, vel, angvel)
-        k = self.free_mask
-        # components on held coordinates go to the constraints; they are not applied, because
-        # Exudyn's explicit integrators lose accuracy (first order) when forces act on eliminated
-        # rotation coordinates of an Rxyz node
-        return [-F[0] * k[0], -F[1] * k[1], -F[2] * k[2], -M[0] * k[3], -M[1] * k[4], -M[2] * k[5]]

@@ -38,8 +38,8 @@ LAW_CODES = {"kalker": 1, "she": 2, "vermeulen_johnson": 3, "polach": 4}
 # parameter vector
 (P_TABLE, P_KINEMATIC, P_LAW, P_R0, P_WHEEL_LOAD, P_ESTAR, P_DAMPING, P_MU, P_G, P_NU, P_F11, P_F22, P_F23,
  P_F33, P_CONICITY, P_L0, P_Y0, P_INV_DY, P_NROWS, P_SLOTS_LEFT, P_SLOTS_RIGHT, P_KA, P_KS, P_A_FRIC, P_B_FRIC,
- P_SPEED) = range(26)
-N_PARAMS = 26
+ P_SPEED, P_R_CENTRE) = range(27)
+N_PARAMS = 27
 # normal damping fades in over the first DAMPING_ONSET (m) of approach (C1 smoothstep): a point that
 # comes into contact with a nonzero approach rate would otherwise take the force c * rate at once,
 # a jump in the vector field at every entry of a second contact point (measured on the Cooperrider
@@ -284,37 +284,94 @@ def generalised_forces(p, coef, V, Omega, Iy, mask, ns, nt, q, q_t):
     ``WheelRailElement.generic_user_function`` returns): q, q_t are the coordinates of (wheelset Rxyz
     node (6), spin (``ns``), track masses (``nt``)); mask (6) zeroes the held node coordinates; Iy (kg
     m^2) gives the nominal spin's gyroscopic couple. Returns (array of generalised forces, out_of_table)."""
-    k = 6 + ns
-    y = q[1] - (q[k] if nt > 0 else 0.0)
-    z = q[2] - (q[k + 1] if nt > 1 else 0.0)
-    vy = q_t[1] - (q_t[k] if nt > 0 else 0.0)
-    vz = q_t[2] - (q_t[k + 1] if nt > 1 else 0.0)
-    sa, ca, sb, cb = math.sin(q[3]), math.cos(q[3]), math.sin(q[4]), math.cos(q[4])
+    out = np.empty(6 + ns + nt)
+    oot = _generalised_into(p, coef, V, Omega, Iy, mask, ns, nt, q, q_t, 0, out)
+    return out, oot
+
+
+@njit(cache=True)
+def _generalised_into(p, coef, V, Omega, Iy, mask, ns, nt, q, q_t, i0, out):
+    """:func:`generalised_forces` of the wheelset whose coordinates start at ``q[i0]``, written into
+    ``out[i0:i0 + 6 + ns + nt]``; returns out_of_table."""
+    k = i0 + 6 + ns
+    y = q[i0 + 1] - (q[k] if nt > 0 else 0.0)
+    z = q[i0 + 2] - (q[k + 1] if nt > 1 else 0.0)
+    vy = q_t[i0 + 1] - (q_t[k] if nt > 0 else 0.0)
+    vz = q_t[i0 + 2] - (q_t[k + 1] if nt > 1 else 0.0)
+    sa, ca, sb, cb = math.sin(q[i0 + 3]), math.cos(q[i0 + 3]), math.sin(q[i0 + 4]), math.cos(q[i0 + 4])
     g00, g01, g02 = 1.0, 0.0, sb
     g10, g11, g12 = 0.0, ca, -sa * cb
     g20, g21, g22 = 0.0, sa, ca * cb
-    w0 = g00 * q_t[3] + g01 * q_t[4] + g02 * q_t[5]
-    w1 = g10 * q_t[3] + g11 * q_t[4] + g12 * q_t[5]
-    w2 = g20 * q_t[3] + g21 * q_t[4] + g22 * q_t[5]
+    w0 = g00 * q_t[i0 + 3] + g01 * q_t[i0 + 4] + g02 * q_t[i0 + 5]
+    w1 = g10 * q_t[i0 + 3] + g11 * q_t[i0 + 4] + g12 * q_t[i0 + 5]
+    w2 = g20 * q_t[i0 + 3] + g21 * q_t[i0 + 4] + g22 * q_t[i0 + 5]
     a0 = a1 = a2 = 0.0
     if ns > 0:
-        a0, a1, a2 = -math.sin(q[5]) * ca, math.cos(q[5]) * ca, sa
-        w0 += q_t[6] * a0
-        w1 += q_t[6] * a1
-        w2 += q_t[6] * a2
-    F0, F1, F2, M0, M1, M2, oot = contact_forces(p, coef, V, Omega, 0.0, 1.0, y, z, q[3], q[5], q_t[0], vy, vz,
-                                                 w0, w1, w2)
+        a0, a1, a2 = -math.sin(q[i0 + 5]) * ca, math.cos(q[i0 + 5]) * ca, sa
+        w0 += q_t[i0 + 6] * a0
+        w1 += q_t[i0 + 6] * a1
+        w2 += q_t[i0 + 6] * a2
+    F0, F1, F2, M0, M1, M2, oot = contact_forces(p, coef, V, Omega, 0.0, 1.0, y, z, q[i0 + 3], q[i0 + 5],
+                                                 q_t[i0], vy, vz, w0, w1, w2)
     M0 += Iy * Omega * w2  # gyroscopic couple of the nominal spin
     M2 -= Iy * Omega * w0
-    out = np.empty(k + nt)
-    out[0], out[1], out[2] = F0 * mask[0], F1 * mask[1], F2 * mask[2]
-    out[3] = (g00 * M0 + g10 * M1 + g20 * M2) * mask[3]
-    out[4] = (g01 * M0 + g11 * M1 + g21 * M2) * mask[4]
-    out[5] = (g02 * M0 + g12 * M1 + g22 * M2) * mask[5]
+    out[i0], out[i0 + 1], out[i0 + 2] = F0 * mask[0], F1 * mask[1], F2 * mask[2]
+    out[i0 + 3] = (g00 * M0 + g10 * M1 + g20 * M2) * mask[3]
+    out[i0 + 4] = (g01 * M0 + g11 * M1 + g21 * M2) * mask[4]
+    out[i0 + 5] = (g02 * M0 + g12 * M1 + g22 * M2) * mask[5]
     if ns > 0:
-        out[6] = M0 * a0 + M1 * a1 + M2 * a2
+        out[i0 + 6] = M0 * a0 + M1 * a1 + M2 * a2
     if nt > 0:
         out[k] = -F1
     if nt > 1:
         out[k + 1] = -F2
-    return out, oot
+    return oot
+
+
+@njit(cache=True)
+def group_forces(P, coef, V, Iy, masks, ns, nt, starts, q, q_t, out):
+    """Generalised forces of all wheelsets of a vehicle on straight track, written into ``out``:
+    wheelset j has parameters ``P[j]``, table coefficients ``coef[j]``, gyroscopic inertia ``Iy[j]``
+    (kg m^2), mask ``masks[j]``, ``ns[j]`` spin and ``nt[j]`` track coordinates, and its coordinates
+    start at ``q[starts[j]]``; V (m/s). Returns out_of_table per wheelset (0/1)."""
+    n = P.shape[0]
+    oot = np.zeros(n, np.int64)
+    for j in range(n):
+        Omega = V / P[j, P_R_CENTRE]
+        if _generalised_into(P[j], coef[j], V, Omega, Iy[j], masks[j], ns[j], nt[j], q, q_t, starts[j], out):
+            oot[j] = 1
+    return oot
+
+
+@njit(cache=True)
+def group_jacobian(P, coef, V, Iy, masks, ns, nt, starts, q, q_t, f_q, f_v, rel_eps):
+    """Jacobian of the left-hand side of the wheel-rail object (minus the derivatives of
+    :func:`group_forces`), f_q d/dq + f_v d/dq_t, by central differences in compiled code; each
+    wheelset's forces depend only on its own coordinates, so the matrix is block diagonal. Step per
+    coordinate: rel_eps * max(|value|, 1e-2) (SI units)."""
+    dim = q.size
+    jac = np.zeros((dim, dim))
+    qp, vp = q.copy(), q_t.copy()
+    fp, fm = np.empty(dim), np.empty(dim)
+    n = P.shape[0]
+    for j in range(n):
+        Omega = V / P[j, P_R_CENTRE]
+        i0 = starts[j]
+        d = 6 + ns[j] + nt[j]
+        for c in range(i0, i0 + d):
+            for level in range(2):
+                x = qp if level == 0 else vp
+                fac = f_q if level == 0 else f_v
+                if fac == 0.0:
+                    continue
+                x0 = x[c]
+                h = rel_eps * max(abs(x0), 1e-2)
+                x[c] = x0 + h
+                _generalised_into(P[j], coef[j], V, Omega, Iy[j], masks[j], ns[j], nt[j], qp, vp, i0, fp)
+                x[c] = x0 - h
+                _generalised_into(P[j], coef[j], V, Omega, Iy[j], masks[j], ns[j], nt[j], qp, vp, i0, fm)
+                x[c] = x0
+                s = -fac / (2.0 * h)
+                for r in range(i0, i0 + d):
+                    jac[r, c] += s * (fp[r] - fm[r])
+    return jac
