@@ -10,8 +10,9 @@ differentiates an object numerically, calls that object's user function twice pe
 * gives Exudyn the Jacobian of those forces (``jacobianUserFunction``), by central differences in
   compiled code (:func:`~railmbs.engine.wheelrail_kernel.group_jacobian`), one call per Jacobian.
 
-On curved or irregular track (where the track geometry under each wheelset is still sampled in
-Python) or with a creep law the kernel does not cover, the same object calls each element's
+On curves the kernel samples each wheelset's track table itself (the :class:`TrackSampler` arrays).
+On an irregular route (whose irregularity sampler is Python) or with a creep law the kernel does
+not cover, the same object calls each element's
 :meth:`~railmbs.engine.wheelrail.WheelRailElement.generic_user_function` and forms the block
 Jacobian by forward differences with Exudyn's own step rule, so results there are unchanged.
 """
@@ -45,10 +46,11 @@ class WheelRailGroup:
         self._out = np.zeros(self.dim)
         kernels = [el._kernel_params for el in elements]
         coefs = [el._kernel_coef for el in elements]
-        self._compiled = (all(k is not None for k in kernels)
-                          and len({c.shape for c in coefs}) == 1 and all(el.track is None for el in elements))
+        plain = all(el.track is None or el.track.irregularity is None for el in elements)
+        self._compiled = all(k is not None for k in kernels) and len({c.shape for c in coefs}) == 1 and plain
         if self._compiled:
             self._P = np.ascontiguousarray(np.stack(kernels))
+            self._P[:, wk.P_GRAVITY] = [el.gravity for el in elements]
             same = all(c is coefs[0] or np.array_equal(c, coefs[0]) for c in coefs)
             # one copy of the table when all wheelsets share it (the usual case): a broadcast view
             self._coef = (np.broadcast_to(coefs[0], (len(coefs),) + coefs[0].shape) if same else np.stack(coefs))
@@ -56,6 +58,7 @@ class WheelRailGroup:
             self._ns = np.array([el.spin_dofs for el in elements], dtype=np.int64)
             self._nt = np.array([el.track_dofs for el in elements], dtype=np.int64)
             self._masks = np.array([el.free_mask for el in elements], dtype=float)
+            self._tracks = _track_tables([el.track for el in elements])
         self._speed = elements[0].speed
 
     @property
@@ -69,12 +72,14 @@ class WheelRailGroup:
         if self._compiled:
             for el in self.elements:  # (on the Python path each element counts its own calls)
                 el.calls += 1
-            oot = wk.group_forces(self._P, self._coef, self._speed(t), self._Iy, self._masks, self._ns,
-                                  self._nt, self.starts, np.asarray(q, dtype=float), np.asarray(q_t, dtype=float),
-                                  self._out)
-            if oot.any():
-                for j in np.flatnonzero(oot):
-                    self.elements[j].out_of_table = True
+            sp = self._speed
+            oot = wk.group_forces(self._P, self._coef, sp(t), sp.distance(t), self._Iy, self._masks, self._ns,
+                                  self._nt, self.starts, self._tracks, np.asarray(q, dtype=float),
+                                  np.asarray(q_t, dtype=float), self._out)
+            if oot:
+                for j, el in enumerate(self.elements):
+                    if oot >> j & 1:
+                        el.out_of_table = True
             return self._out
         return self._python_forces(t, np.asarray(q, dtype=float).tolist(), np.asarray(q_t, dtype=float).tolist())
 
@@ -92,8 +97,10 @@ class WheelRailGroup:
         q_t = np.asarray(q_t, dtype=float)
         if self._compiled:
             flags = [el.out_of_table for el in self.elements]  # a perturbed state is not the motion
-            jac = wk.group_jacobian(self._P, self._coef, self._speed(t), self._Iy, self._masks, self._ns,
-                                    self._nt, self.starts, q, q_t, float(fODE2), float(fODE2_t), REL_EPS_COMPILED)
+            sp = self._speed
+            jac = wk.group_jacobian(self._P, self._coef, sp(t), sp.distance(t), self._Iy, self._masks, self._ns,
+                                    self._nt, self.starts, self._tracks, q, q_t, float(fODE2), float(fODE2_t),
+                                    REL_EPS_COMPILED)
             for el, f in zip(self.elements, flags, strict=True):
                 el.out_of_table = f
             return jac
@@ -118,3 +125,23 @@ class WheelRailGroup:
         for el, f in zip(self.elements, flags, strict=True):
             el.out_of_table = f
         return jac
+
+
+def _track_tables(samplers: list) -> tuple:
+    """The tables of the wheelsets' track samplers as arrays for the kernel: (rows, slopes) of shape
+    (wheelsets, rows, columns), padded with the last row; s0 (m), 1 / ds (1/m) and the row count per
+    wheelset (0: straight track, no sampler)."""
+    n = len(samplers)
+    nrows = np.array([s._n if s is not None else 0 for s in samplers], dtype=np.int64)
+    width = max(int(nrows.max()), 2)
+    rows = np.zeros((n, width, wk.N_TRACK))
+    slopes = np.zeros((n, width, wk.N_TRACK))
+    s0, inv = np.zeros(n), np.ones(n)
+    for j, smp in enumerate(samplers):
+        if smp is None:
+            continue
+        r, d = np.asarray(smp._rows, dtype=float), np.asarray(smp._d, dtype=float)
+        rows[j, :r.shape[0]], slopes[j, :r.shape[0]] = r, d
+        rows[j, r.shape[0]:], slopes[j, r.shape[0]:] = r[-1], d[-1]
+        s0[j], inv[j] = smp._s0, smp._inv
+    return rows, slopes, s0, inv, nrows

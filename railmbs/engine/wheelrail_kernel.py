@@ -38,8 +38,11 @@ LAW_CODES = {"kalker": 1, "she": 2, "vermeulen_johnson": 3, "polach": 4}
 # parameter vector
 (P_TABLE, P_KINEMATIC, P_LAW, P_R0, P_WHEEL_LOAD, P_ESTAR, P_DAMPING, P_MU, P_G, P_NU, P_F11, P_F22, P_F23,
  P_F33, P_CONICITY, P_L0, P_Y0, P_INV_DY, P_NROWS, P_SLOTS_LEFT, P_SLOTS_RIGHT, P_KA, P_KS, P_A_FRIC, P_B_FRIC,
- P_SPEED, P_R_CENTRE) = range(27)
-N_PARAMS = 27
+ P_SPEED, P_R_CENTRE, P_GRAVITY) = range(28)
+N_PARAMS = 28
+# track sample columns (railmbs.engine.trackframe.COLUMNS)
+T_Y, T_Z, T_PSI, T_PHI, T_KAPPA, T_KAPPA_REF, T_PHI_REF, T_DKAPPA_REF, T_DPHI_REF = range(9)
+N_TRACK = 9
 # normal damping fades in over the first DAMPING_ONSET (m) of approach (C1 smoothstep): a point that
 # comes into contact with a nonzero approach rate would otherwise take the force c * rate at once,
 # a jump in the vector field at every entry of a second contact point (measured on the Cooperrider
@@ -283,16 +286,41 @@ def generalised_forces(p, coef, V, Omega, Iy, mask, ns, nt, q, q_t):
     """The wheel-rail object's generalised forces on straight track (what
     ``WheelRailElement.generic_user_function`` returns): q, q_t are the coordinates of (wheelset Rxyz
     node (6), spin (``ns``), track masses (``nt``)); mask (6) zeroes the held node coordinates; Iy (kg
-    m^2) gives the nominal spin's gyroscopic couple. Returns (array of generalised forces, out_of_table)."""
+    m^2) gives the nominal spin's gyroscopic couple; Omega must be V / r_centre. Returns (array of
+    generalised forces, out_of_table)."""
     out = np.empty(6 + ns + nt)
-    oot = _generalised_into(p, coef, V, Omega, Iy, mask, ns, nt, q, q_t, 0, out)
+    g = np.zeros(N_TRACK)
+    oot = _generalised_into(p, coef, V, Iy, mask, ns, nt, q, q_t, 0, out, g, g)
     return out, oot
 
 
 @njit(cache=True)
-def _generalised_into(p, coef, V, Omega, Iy, mask, ns, nt, q, q_t, i0, out):
-    """:func:`generalised_forces` of the wheelset whose coordinates start at ``q[i0]``, written into
-    ``out[i0:i0 + 6 + ns + nt]``; returns out_of_table."""
+def track_sample(rows, slopes, s0, inv_ds, n, s, g, dg):
+    """Linear interpolation of a tabulated track sampler (:class:`~railmbs.engine.trackframe.TrackSampler`:
+    rows and s-derivatives of its columns at spacing 1 / inv_ds from s0, n rows, clamped at the ends)
+    at route position s (m), written into g and dg."""
+    x = (s - s0) * inv_ds
+    i = int(x)
+    if x < 0:
+        i, w = 0, 0.0
+    elif i >= n - 1:
+        i, w = n - 2, 1.0
+    else:
+        w = x - i
+    for k in range(N_TRACK):
+        g[k] = rows[i, k] + w * (rows[i + 1, k] - rows[i, k])
+        dg[k] = slopes[i, k] + w * (slopes[i + 1, k] - slopes[i, k])
+
+
+@njit(cache=True)
+def _generalised_into(p, coef, V, Iy, mask, ns, nt, q, q_t, i0, out, g, dg):
+    """Generalised forces of the wheelset whose coordinates start at ``q[i0]`` (node (6), spin (ns),
+    track masses (nt)), written into ``out[i0:i0 + 6 + ns + nt]``, with the track under it ``g`` and
+    its s-derivatives ``dg`` (the columns of :data:`railmbs.engine.trackframe.COLUMNS`; zeros on
+    straight track): the state goes into the local track axes, the contact forces come back into the
+    vehicle frame with the nominal spin's gyroscopic couple (absolute roll and yaw rates), as
+    ``WheelRailElement.forces`` does in Python. Returns out_of_table."""
+    Omega = V / p[P_R_CENTRE]
     k = i0 + 6 + ns
     y = q[i0 + 1] - (q[k] if nt > 0 else 0.0)
     z = q[i0 + 2] - (q[k + 1] if nt > 1 else 0.0)
@@ -311,10 +339,29 @@ def _generalised_into(p, coef, V, Omega, Iy, mask, ns, nt, q, q_t, i0, out):
         w0 += q_t[i0 + 6] * a0
         w1 += q_t[i0 + 6] * a1
         w2 += q_t[i0 + 6] * a2
-    F0, F1, F2, M0, M1, M2, oot = contact_forces(p, coef, V, Omega, 0.0, 1.0, y, z, q[i0 + 3], q[i0 + 5],
-                                                 q_t[i0], vy, vz, w0, w1, w2)
-    M0 += Iy * Omega * w2  # gyroscopic couple of the nominal spin
-    M2 -= Iy * Omega * w0
+    # the state in the local track axes (heading psi_t, cant phi_t of the track under the wheelset)
+    cps, sps = math.cos(g[T_PSI]), math.sin(g[T_PSI])
+    x = q[i0]
+    dy = y - g[T_Y]
+    ly, lz = cps * dy - sps * x, z - g[T_Z]
+    vy = vy - V * dg[T_Y]
+    lvx, lvy, lvz = cps * q_t[i0] + sps * vy, cps * vy - sps * q_t[i0], vz - V * dg[T_Z]
+    lw0, lw2 = w0 - V * dg[T_PHI], w2 - V * dg[T_PSI]
+    grav = p[P_GRAVITY]
+    load = math.cos(g[T_PHI_REF])
+    if grav > 0.0:
+        load -= V * V * g[T_KAPPA_REF] * math.sin(g[T_PHI_REF]) / grav
+    F0, F1, F2, M0, M1, M2, oot = contact_forces(p, coef, V, Omega, g[T_KAPPA], load, ly, lz, q[i0 + 3] - g[T_PHI],
+                                                 q[i0 + 5] - g[T_PSI], lvx, lvy, lvz, lw0, w1, lw2)
+    # back to the vehicle frame (roll by the cant, then yaw by the heading)
+    c, s = math.cos(g[T_PHI]), math.sin(g[T_PHI])
+    F1, F2 = c * F1 - s * F2, s * F1 + c * F2
+    M1, M2 = c * M1 - s * M2, s * M1 + c * M2
+    c, s = cps, sps
+    F0, F1 = c * F0 - s * F1, s * F0 + c * F1
+    M0, M1 = c * M0 - s * M1, s * M0 + c * M1
+    M0 += Iy * Omega * (lw2 + V * g[T_KAPPA_REF])  # gyroscopic couple of the nominal spin
+    M2 -= Iy * Omega * (lw0 + V * g[T_DPHI_REF])
     out[i0], out[i0 + 1], out[i0 + 2] = F0 * mask[0], F1 * mask[1], F2 * mask[2]
     out[i0 + 3] = (g00 * M0 + g10 * M1 + g20 * M2) * mask[3]
     out[i0 + 4] = (g01 * M0 + g11 * M1 + g21 * M2) * mask[4]
@@ -329,33 +376,46 @@ def _generalised_into(p, coef, V, Omega, Iy, mask, ns, nt, q, q_t, i0, out):
 
 
 @njit(cache=True)
-def group_forces(P, coef, V, Iy, masks, ns, nt, starts, q, q_t, out):
-    """Generalised forces of all wheelsets of a vehicle on straight track, written into ``out``:
-    wheelset j has parameters ``P[j]``, table coefficients ``coef[j]``, gyroscopic inertia ``Iy[j]``
-    (kg m^2), mask ``masks[j]``, ``ns[j]`` spin and ``nt[j]`` track coordinates, and its coordinates
-    start at ``q[starts[j]]``; V (m/s). Returns out_of_table per wheelset (0/1)."""
-    n = P.shape[0]
-    oot = np.zeros(n, np.int64)
+def _samples(tracks, s):
+    """Track geometry and its s-derivatives under each wheelset at route position s (zeros where a
+    wheelset has no sampler, i.e. on straight track): arrays (wheelsets, N_TRACK)."""
+    rows, slopes, s0, inv_ds, nrows = tracks
+    n = s0.size
+    g, dg = np.zeros((n, N_TRACK)), np.zeros((n, N_TRACK))
     for j in range(n):
-        Omega = V / P[j, P_R_CENTRE]
-        if _generalised_into(P[j], coef[j], V, Omega, Iy[j], masks[j], ns[j], nt[j], q, q_t, starts[j], out):
-            oot[j] = 1
+        if nrows[j] > 1:
+            track_sample(rows[j], slopes[j], s0[j], inv_ds[j], nrows[j], s, g[j], dg[j])
+    return g, dg
+
+
+@njit(cache=True)
+def group_forces(P, coef, V, s, Iy, masks, ns, nt, starts, tracks, q, q_t, out):
+    """Generalised forces of all wheelsets of a vehicle, written into ``out``: wheelset j has
+    parameters ``P[j]``, table coefficients ``coef[j]``, gyroscopic inertia ``Iy[j]`` (kg m^2), mask
+    ``masks[j]``, ``ns[j]`` spin and ``nt[j]`` track coordinates, and its coordinates start at
+    ``q[starts[j]]``; V (m/s) and route position s (m) of the reference point; ``tracks`` = (rows,
+    slopes, s0, inv_ds, nrows) of each wheelset's track sampler (nrows 0: straight track). Returns the
+    number of wheelsets out of their table, with bit j set for wheelset j."""
+    g, dg = _samples(tracks, s)
+    oot = 0
+    for j in range(P.shape[0]):
+        if _generalised_into(P[j], coef[j], V, Iy[j], masks[j], ns[j], nt[j], q, q_t, starts[j], out, g[j], dg[j]):
+            oot |= 1 << j
     return oot
 
 
 @njit(cache=True)
-def group_jacobian(P, coef, V, Iy, masks, ns, nt, starts, q, q_t, f_q, f_v, rel_eps):
+def group_jacobian(P, coef, V, s, Iy, masks, ns, nt, starts, tracks, q, q_t, f_q, f_v, rel_eps):
     """Jacobian of the left-hand side of the wheel-rail object (minus the derivatives of
     :func:`group_forces`), f_q d/dq + f_v d/dq_t, by central differences in compiled code; each
     wheelset's forces depend only on its own coordinates, so the matrix is block diagonal. Step per
     coordinate: rel_eps * max(|value|, 1e-2) (SI units)."""
+    g, dg = _samples(tracks, s)
     dim = q.size
     jac = np.zeros((dim, dim))
     qp, vp = q.copy(), q_t.copy()
     fp, fm = np.empty(dim), np.empty(dim)
-    n = P.shape[0]
-    for j in range(n):
-        Omega = V / P[j, P_R_CENTRE]
+    for j in range(P.shape[0]):
         i0 = starts[j]
         d = 6 + ns[j] + nt[j]
         for c in range(i0, i0 + d):
@@ -367,11 +427,11 @@ def group_jacobian(P, coef, V, Iy, masks, ns, nt, starts, q, q_t, f_q, f_v, rel_
                 x0 = x[c]
                 h = rel_eps * max(abs(x0), 1e-2)
                 x[c] = x0 + h
-                _generalised_into(P[j], coef[j], V, Omega, Iy[j], masks[j], ns[j], nt[j], qp, vp, i0, fp)
+                _generalised_into(P[j], coef[j], V, Iy[j], masks[j], ns[j], nt[j], qp, vp, i0, fp, g[j], dg[j])
                 x[c] = x0 - h
-                _generalised_into(P[j], coef[j], V, Omega, Iy[j], masks[j], ns[j], nt[j], qp, vp, i0, fm)
+                _generalised_into(P[j], coef[j], V, Iy[j], masks[j], ns[j], nt[j], qp, vp, i0, fm, g[j], dg[j])
                 x[c] = x0
-                s = -fac / (2.0 * h)
+                sc = -fac / (2.0 * h)
                 for r in range(i0, i0 + d):
-                    jac[r, c] += s * (fp[r] - fm[r])
+                    jac[r, c] += sc * (fp[r] - fm[r])
     return jac

@@ -16,12 +16,12 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict
+from dataclasses import asdict, replace
 
 import numpy as np
 
 from .. import __version__
-from ..engine import Model
+from ..engine import Model, choose_implicit_step
 from .continuation import _continuation
 from .orbit import OrbitOptions, orbit_options_from, orbit_search
 from .ramping import RampRun, _ramping, extrapolate_ramp
@@ -82,6 +82,13 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
     res.versions = {"railmbs": __version__, "exudyn": exudyn.config.Version()}
     obs = _observed(model, observe)
     res.run["observe"] = obs
+    if opt.step == "auto" and method != "orbit":
+        choice = choose_implicit_step(model, v_start, tolerance=opt.step_tolerance, t_settle=opt.t_run,
+                                      disturbance=opt.disturbance, rtol=opt.rtol, atol=opt.atol)
+        res.run["step_choice"] = {"step_s": choice.step, "status": choice.status, "message": choice.message,
+                                  "errors": {f"{h:g}": list(e) for h, e in choice.errors.items()}}
+        opt = replace(opt, step=choice.step)
+        res.run["options"] = asdict(opt)
     runner = _Runner(model, obs, opt, res, progress)
     res.run["simulated_s"] = 0.0
     wall = time.perf_counter()
@@ -99,6 +106,8 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
     if res.run.get("derailed_starts"):
         res.message += ("; the start run derailed at " + ", ".join(f"{v:.2f}" for v in res.run["derailed_starts"])
                         + " m/s and was repeated lower")
+    if "step_choice" in res.run:
+        res.message += f"; {res.run['step_choice']['message']}"
     undecided = sum(st.startswith("still decaying") for st in res.states)
     if undecided:
         res.message += (f"; {undecided} run(s) still decaying after all extensions, counted as not hunting "

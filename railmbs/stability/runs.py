@@ -50,7 +50,10 @@ class CriticalSpeedOptions:
     lowest speed searched; extended: sweep with more initial conditions; solver: ``"dopri5"``
     (adaptive, rtol/atol) or ``"implicit"`` (generalized-alpha with the fixed step ``step``, s; see
     :func:`railmbs.engine.simulate`); ``step`` defaults to 0.01 s (DOPRI5's step cap) and 2.5e-4 s
-    (implicit, the step validated on the Cooperrider truck).
+    (implicit, the step validated on the Cooperrider truck); ``step="auto"`` (implicit only): the
+    search first picks the largest of 2, 1 and 0.5 ms whose hunting envelope and frequency at the
+    start speed stay within ``step_tolerance`` (relative) of 2.5e-4 s
+    (:func:`railmbs.engine.choose_implicit_step`) and records the choice in the result.
     """
 
     resolution: float = 0.1
@@ -70,7 +73,8 @@ class CriticalSpeedOptions:
     v_min: float = 5.0
     extended: bool = False
     solver: str = "dopri5"
-    step: float | None = None
+    step: float | str | None = None
+    step_tolerance: float = 0.005
 
     def __post_init__(self) -> None:
         if self.resolution <= 0:
@@ -90,8 +94,15 @@ class CriticalSpeedOptions:
             raise ValueError(f"t_run must be positive (s), got {self.t_run}")
         if self.solver not in SOLVERS:
             raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
-        if self.step is not None and self.step <= 0:
+        if isinstance(self.step, str):
+            if self.step != "auto":
+                raise ValueError(f"step must be a positive number (s), None or 'auto', got {self.step!r}")
+            if self.solver != "implicit":
+                raise ValueError("step='auto' chooses the implicit solver's fixed step; it needs solver='implicit'")
+        elif self.step is not None and self.step <= 0:
             raise ValueError(f"step must be positive (s), got {self.step}")
+        if not 0 < self.step_tolerance < 1:
+            raise ValueError(f"step_tolerance must lie in (0, 1) (relative), got {self.step_tolerance}")
         if self.ramp_refine not in RAMP_REFINE:
             raise ValueError(f"ramp_refine must be one of {RAMP_REFINE}, got {self.ramp_refine!r}")
         if self.ramp_record <= 0:
@@ -106,6 +117,8 @@ class CriticalSpeedOptions:
 
     def integrator(self) -> dict:
         """Keyword arguments of :func:`simulate` for one run."""
+        if self.step == "auto":
+            raise ValueError("step='auto' must be resolved by the search before runs (nonlinear_critical_speed)")
         return {"rtol": self.rtol, "atol": self.atol, "output_step": 0.005, "solver": self.solver,
                 "max_step": self.step or (IMPLICIT_STEP if self.solver == "implicit" else 0.01)}
 
