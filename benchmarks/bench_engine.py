@@ -136,7 +136,8 @@ def main() -> None:
         print(f"Cooperrider truck ({normal} normal contact, SHE) at {V} m/s, 1 s, rtol 1e-6: "
               f"{1.0 / wall:.2f} sim-s/wall-s; {n_calls} wheel-rail calls x {t_uf * 1e6:.1f} us = "
               f"{n_calls * t_uf:.2f} s of {wall:.2f} s wall ({n_calls * t_uf / wall:.0%} in user functions, "
-              f"the rest in Exudyn); the Python reference force costs {t_py * 1e6:.1f} us per call "
+              f"the rest in Exudyn); evaluate() (the same kernel with per-point details) costs "
+              f"{t_py * 1e6:.1f} us per call "
               f"({n_calls * t_py:.2f} s)")
         y_ref = trt["truck leading wheelset.y"]
         for h in (2.5e-4, 5e-4):

@@ -129,9 +129,11 @@ def test_compiled_curve_path_equals_the_python_path(cooperrider, route):
     assert np.max(np.abs(ta.q[:, i] - tb.q[:, i])) < 1e-8
 
 
-def test_irregular_route_keeps_the_python_path(cooperrider):
+def test_irregular_route_samples_the_track_in_python(cooperrider):
+    """The irregularity sampler is Python: the group takes its samples once per call and passes them
+    to the kernel (the forced responses are validated in test_irregularity.py)."""
     m = assemble(cooperrider.truck(), 30.0, route=parse_track("straight+sin:lateral=0.001,wavelength=20"))
-    assert not m.info["wheel_rail"].compiled
+    assert m.info["wheel_rail"].compiled and m.info["wheel_rail"]._python_track
     x0 = m.state_vector()
     tr = simulate(m, 0.2, x0, speed=30.0, solver="implicit", max_step=2.5e-4)
     assert tr.status == "completed" and m.info["wheel_rail"].jacobian_calls > 0

@@ -1,23 +1,24 @@
-"""The compiled wheel-rail kernel gives the forces of the Python reference (WheelRailElement.evaluate).
+"""The compiled wheel-rail equations (railmbs.engine.wheelrail_kernel), the one implementation.
 
-Random wheelset states span flange contact on both sides, two-point contact, lift-off and the edge of
-the table; every creep law the kernel covers, both normal-force models, conical wheels and a canted
-curve are compared. The two paths compute the same equations in a different order, so they agree to
-rounding (relative 1e-11 of the largest component here)."""
+Checked against things computed independently of the kernel: the contact library's creep laws
+(validated against Kalker's tables and CONTACT in test_creep.py) at every contact point, the sum of
+the point forces, the Rxyz mapping of force and moment onto the node coordinates written out here,
+the closed-form linear forces of a conical wheelset, and the out-of-table flag. Random wheelset
+states span flange contact on both sides, two-point contact, lift-off and the edge of the table."""
 
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
 
-from railmbs.engine import assemble, simulate
+from railmbs.contact import creep_forces
+from railmbs.engine import assemble, linearise, simulate
 from railmbs.engine import wheelrail_kernel as wk
-from railmbs.track import Route
+from railmbs.track import FlexibleTrack, Route
 from railmbs.vehicle import BogieFrame, ConicalContact, CreepLawSpec, LinearCreep, Wheelset, two_axle_bogie
-
-pytestmark = pytest.mark.skipif(not wk.HAVE_NUMBA, reason="numba not installed: the Python path is used")
 
 
 def _states(n: int, seed: int = 3, y_max: float = 9e-3):
@@ -30,85 +31,69 @@ def _states(n: int, seed: int = 3, y_max: float = 9e-3):
         yield disp, rot, vel, angvel
 
 
-def _worst(el, t: float = 0.0, n: int = 400, **kw) -> tuple[float, int]:
-    worst, contacts = 0.0, 0
-    for disp, rot, vel, angvel in _states(n, **kw):
-        F1, M1 = el.evaluate(t, disp, rot, vel, angvel, record=False)
-        F2, M2 = el.forces(t, disp, rot, vel, angvel)
-        a, b = np.array(F1 + M1), np.array(F2 + M2)
-        worst = max(worst, float(np.max(np.abs(a - b)) / max(np.max(np.abs(a)), 1.0)))
-        contacts += int(abs(F1[2]) > 1.0)
-    return worst, contacts
+def _truck_element(cooperrider, **params):
+    m = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=2e-5, **params), 70.0)
+    return m, next(iter(m.elements.values()))
 
 
-@pytest.mark.parametrize("law", ["she", "kalker", "vermeulen_johnson", "polach"])
+LAWS = {
+    "she": {},
+    "kalker": {},
+    "vermeulen_johnson": {},
+    "polach": {"kA": 0.6, "kS": 0.3, "A_fric": 0.4, "B_fric": 0.6, "speed": 70.0},
+    "fastsim": {"nx": 12, "ny": 12, "bound": "elliptic"},
+}
+
+
+@pytest.mark.parametrize("law", list(LAWS))
 @pytest.mark.parametrize("normal", ["elastic", "kinematic"])
-def test_kernel_matches_python_reference_on_the_truck(cooperrider, law, normal):
-    m = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, law=law, table_dy=2e-5, normal=normal),
-                 70.0)
+def test_point_creep_forces_are_the_contact_library_laws(cooperrider, law, normal):
+    spec = cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=2e-5, normal=normal)
+    creep = CreepLawSpec(law, G=cooperrider.G_PHYSICAL, mu=0.3, options=LAWS[law])
+    m = assemble(dataclasses.replace(spec, creep=creep), 70.0)
     el = next(iter(m.elements.values()))
-    assert el._kernel_params is not None
-    worst, contacts = _worst(el)
-    assert contacts > 100  # the states do load the wheels
-    assert worst < 1e-11
+    points, two_point, worst = 0, 0, 0.0
+    n = 60 if law == "fastsim" else 200
+    for disp, rot, vel, angvel in _states(n):
+        rows = el.points(0.0, disp, rot, vel, angvel)
+        two_point += int(np.sum(rows[:, wk.D_WHEEL] == 0) > 1 or np.sum(rows[:, wk.D_WHEEL] == 1) > 1)
+        for d in rows:
+            if d[wk.D_N] <= 0:
+                continue
+            points += 1
+            ref = creep_forces(law, d[wk.D_XIX], d[wk.D_XIY], d[wk.D_SPIN], d[wk.D_A], d[wk.D_B], d[wk.D_N], 0.3,
+                               G=cooperrider.G_PHYSICAL, nu=creep.nu,
+                               coefficients=(d[wk.D_C11], d[wk.D_C22], d[wk.D_C23]), **LAWS[law])
+            got = np.array([d[wk.D_FX], d[wk.D_FY], d[wk.D_MZ]])
+            want = np.array(ref.as_tuple(), dtype=float)
+            worst = max(worst, float(np.max(np.abs(got - want)) / max(np.max(np.abs(want)), 1.0)))
+        F, _ = el.forces(0.0, disp, rot, vel, angvel)
+        # on straight track the totals are the sums of the point forces in the track axes
+        assert F[1] == pytest.approx(float(np.sum(rows[:, wk.D_LAT])), rel=1e-12, abs=1e-6)
+        assert F[2] == pytest.approx(float(np.sum(rows[:, wk.D_VERT])), rel=1e-12, abs=1e-6)
+    assert points > n  # the states load the wheels
+    if normal == "elastic":
+        assert two_point > 5  # the states reach second contact points
+    assert worst < 1e-12
 
 
-def test_kernel_covers_polach_options_and_linear_creep_on_a_table(cooperrider):
-    spec = cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=2e-5)
-    for creep in (CreepLawSpec("polach", mu=0.3, options={"kA": 0.6, "kS": 0.3, "A_fric": 0.4, "B_fric": 0.6,
-                                                            "speed": 70.0}),
-                  LinearCreep(1e7, 9e6, 1.2e3, 15.0)):
-        m = assemble(dataclasses.replace(spec, creep=creep), 70.0)
-        el = next(iter(m.elements.values()))
-        assert _worst(el)[0] < 1e-11
-
-
-def test_kernel_on_a_canted_curve_and_out_of_table(cooperrider):
-    m = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=2e-5), 40.0,
-                 route=Route.constant_curve(600.0, 0.1))
-    el = next(iter(m.elements.values()))
-    assert el.track is not None
-    assert _worst(el, t=0.3)[0] < 1e-11
-    el.out_of_table = False
-    el.forces(0.0, [0.0, 0.05, 0.0], [0.0] * 3, [0.0] * 3, [0.0] * 3)  # 50 mm: beyond the table
-    assert el.out_of_table
-
-
-def test_kernel_conical_wheelset_and_fastsim_stays_on_python(cooperrider):
-    ws = Wheelset("ws", 1022, (678, 80, 678), (0, 0, 0.4572), free=("y", "yaw"), r0=0.4572)
-    fr = BogieFrame("frame", 2918.9, (6780, 6780, 6780), (0, 0, 0.5), free=("y", "yaw"))
-    veh = two_axle_bogie(ws, fr, 1.074, ConicalContact(0.15, 0.7163), LinearCreep(1.2e7, 1.1e7),
-                         primary_half_spacing=0.62, primary_stiffness=(3.6e6, 1.8e6, 0.0))
-    el = next(iter(assemble(veh, 50.0).elements.values()))
-    assert el._kernel_params is not None
-    assert _worst(el)[0] < 1e-11
-    m = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, law="fastsim", table_dy=2e-5), 70.0)
-    assert next(iter(m.elements.values()))._kernel_params is None
-
-
-def test_simulation_with_and_without_kernel_agree(cooperrider):
-    """A 0.3 s hunting run of the truck: the same trajectory from both paths (DOPRI5, rtol 1e-8)."""
-    m = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=2e-5), 70.0)
-    x0 = m.disturbed_state(**{"truck leading wheelset__y": 3e-3})
-    fast = simulate(m, 0.3, x0, speed=70.0, rtol=1e-8, atol=1e-10, output_step=0.01)
-    for el in m.elements.values():
-        el._kernel_params = None
-    slow = simulate(m, 0.3, x0, speed=70.0, rtol=1e-8, atol=1e-10, output_step=0.01)
-    y1, y2 = fast["truck leading wheelset.y"], slow["truck leading wheelset.y"]
-    assert fast.status == slow.status == "completed"
-    assert np.ptp(y1) > 1e-3
-    # the adaptive steps (hence the output times, taken at steps) may differ; the end state may not
-    assert fast.t[-1] == slow.t[-1] == pytest.approx(0.3)
-    assert abs(y1[-1] - y2[-1]) < 1e-8
-    assert abs(fast["truck trailing wheelset.yaw"][-1] - slow["truck trailing wheelset.yaw"][-1]) < 1e-8
+def test_semi_axes_follow_hertz_scaling(cooperrider):
+    """a and b grow as N^(1/3) at a fixed contact point (Hertz)."""
+    _, el = _truck_element(cooperrider)
+    z0 = el.rigid_contact(0.0)[0]
+    rows = [el.points(0.0, [0.0, 0.0, z0 - dz], [0.0] * 3, [0.0] * 3, [0.0] * 3) for dz in (3e-5, 9e-5)]
+    (n1, a1, b1), (n2, a2, b2) = [(r[0, wk.D_N], r[0, wk.D_A], r[0, wk.D_B]) for r in rows]
+    assert n2 > 2 * n1 > 0
+    assert a2 / a1 == pytest.approx((n2 / n1) ** (1 / 3), rel=1e-9)
+    assert b2 / b1 == pytest.approx((n2 / n1) ** (1 / 3), rel=1e-9)
 
 
 @pytest.mark.parametrize("flexible", [None, "lateral", "both"])
-def test_compiled_generalised_forces_match_the_python_path(cooperrider, flexible):
-    """The wheel-rail object's user function over (wheelset node, spin, track masses): compiled on
-    straight track, against the same function with the Python reference forces."""
-    from railmbs.track import FlexibleTrack
-
+def test_generalised_forces_map_force_and_moment_onto_the_coordinates(cooperrider, flexible):
+    """The object's user function over (wheelset node, spin, track masses) equals the force and
+    moment of ``evaluate`` mapped by hand: forces on x, y, z, G^T M on the Rxyz angles (zero on held
+    coordinates), the moment about the rolled and yawed axle on the spin, and the reactions -Fy, -Fz
+    on the track masses."""
     route = None
     if flexible is not None:
         ft = FlexibleTrack(200.0, 4e7, 2e5, *((300.0, 1e8, 5e5) if flexible == "both" else (None, None, None)))
@@ -119,16 +104,77 @@ def test_compiled_generalised_forces_match_the_python_path(cooperrider, flexible
     n = 7 + el.track_dofs
     rng = np.random.default_rng(5)
     worst = 0.0
-    for disp, rot, vel, angvel in _states(200):
-        q = np.zeros(n)
-        q_t = np.zeros(n)
-        q[:3], q[3], q[5], q[6] = disp, rot[0], rot[2], rot[1]
+    for disp, rot, vel, angvel in _states(100):
+        q, q_t = np.zeros(n), np.zeros(n)
+        q[:3], q[3], q[4], q[5], q[6] = disp, rot[0], 0.0, rot[2], rot[1]
         q_t[:3], q_t[3], q_t[5], q_t[6] = vel, angvel[0], angvel[2], angvel[1]
         q[7:] = rng.normal(0, 2e-4, n - 7)
         q_t[7:] = rng.normal(0, 1e-2, n - 7)
-        fast = np.asarray(el.generic_user_function(None, 0.0, 0, q, q_t))
-        params, el._kernel_params = el._kernel_params, None
-        slow = np.asarray(el.generic_user_function(None, 0.0, 0, q, q_t))
-        el._kernel_params = params
-        worst = max(worst, float(np.max(np.abs(fast - slow)) / max(np.max(np.abs(slow)), 1.0)))
-    assert worst < 1e-11
+        got = np.asarray(el.generic_user_function(None, 0.0, 0, q, q_t))
+        # the same by hand: state relative to the track masses, angular velocity of the Rxyz node plus spin
+        rel_q, rel_v = q[:3].copy(), q_t[:3].copy()
+        rel_q[1:1 + el.track_dofs] -= q[7:]
+        rel_v[1:1 + el.track_dofs] -= q_t[7:]
+        a, b = q[3], q[4]
+        G = np.array([[1, 0, math.sin(b)], [0, math.cos(a), -math.sin(a) * math.cos(b)],
+                      [0, math.sin(a), math.cos(a) * math.cos(b)]])
+        axle = np.array([-math.sin(q[5]) * math.cos(a), math.cos(q[5]) * math.cos(a), math.sin(a)])
+        w = G @ q_t[3:6] + q_t[6] * axle
+        F, M = el.forces(0.0, rel_q, (q[3], q[6], q[5]), rel_v, w)
+        want = np.concatenate([np.concatenate([F, G.T @ np.array(M)]) * np.array(el.free_mask), [np.dot(M, axle)],
+                               [-F[1], -F[2]][:el.track_dofs]])
+        worst = max(worst, float(np.max(np.abs(got - want)) / max(np.max(np.abs(want)), 1.0)))
+    assert worst < 1e-12
+
+
+def test_conical_wheelset_gives_the_linear_creep_forces_in_closed_form():
+    """Conical wheels, linear creep, small motion: Fy = -2 f22 (ydot / V - psi) and Mz = -2 f11 l0
+    (l0 psidot / V + lambda y / r0) (Wickens), to first order."""
+    f11, f22, lam, l0, r0, V = 1.2e7, 1.1e7, 0.15, 0.7163, 0.4572, 50.0
+    ws = Wheelset("ws", 1022, (678, 80, 678), (0, 0, r0), free=("y", "yaw"), r0=r0)
+    fr = BogieFrame("frame", 2918.9, (6780, 6780, 6780), (0, 0, 0.5), free=("y", "yaw"))
+    veh = two_axle_bogie(ws, fr, 1.074, ConicalContact(lam, l0), LinearCreep(f11, f22),
+                         primary_half_spacing=0.62, primary_stiffness=(3.6e6, 1.8e6, 0.0))
+    el = next(iter(assemble(veh, V).elements.values()))
+    y, psi, yd, psid = 1e-5, 5e-6, 1e-4, 3e-5
+    F, M = el.forces(0.0, (0.0, y, 0.0), (0.0, 0.0, psi), (0.0, yd, 0.0), (0.0, 0.0, psid))
+    assert F[1] == pytest.approx(-2 * f22 * (yd / V - psi), rel=1e-3)
+    # the gyroscopic couple of the nominal spin acts in roll only for a yaw rate: yaw moment from creep
+    assert M[2] == pytest.approx(-2 * f11 * l0 * (l0 * psid / V + lam * y / r0), rel=1e-3)
+    with pytest.raises(ValueError, match="LinearCreep"):
+        bad = dataclasses.replace(veh, creep=CreepLawSpec("she"))
+        assemble(bad, V)
+
+
+def test_out_of_table_flag_on_a_canted_curve(cooperrider):
+    m = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=2e-5), 40.0,
+                 route=Route.constant_curve(600.0, 0.1))
+    el = next(iter(m.elements.values()))
+    assert el.track is not None
+    el.out_of_table = False
+    el.forces(0.0, [0.0, 0.0, 0.0], [0.0] * 3, [0.0] * 3, [0.0] * 3)
+    assert not el.out_of_table
+    el.forces(0.0, [0.0, 0.05, 0.0], [0.0] * 3, [0.0] * 3, [0.0] * 3)  # 50 mm: beyond the table
+    assert el.out_of_table
+
+
+def test_fastsim_truck_runs_compiled_and_converges_with_the_grid(cooperrider):
+    """FASTSIM is compiled into the wheel-rail kernel too (before, it fell back to a Python path): the
+    truck runs with it, and its hunting eigenvalue at 70 m/s converges with the FASTSIM grid
+    (measured: 6.4247 Hz on 12 x 12, 6.4029 Hz on 40 x 40; SHE 6.189 Hz, Kalker linear 6.130 Hz)."""
+    freq = {}
+    for n in (12, 40):
+        spec = cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=2e-5)
+        spec = dataclasses.replace(spec, creep=CreepLawSpec("fastsim", G=cooperrider.G_PHYSICAL, mu=0.3,
+                                                            options={"nx": n, "ny": n}))
+        m = assemble(spec, 70.0)
+        assert m.info["wheel_rail"].elements[0]._kernel_params[wk.P_LAW] == wk.LAW_CODES["fastsim"]
+        ev = linearise(m, speed=70.0).eigenvalues
+        f = np.abs(ev.imag) / (2 * np.pi)
+        k = np.argmax(np.where((f > 1) & (f < 10), ev.real, -np.inf))
+        freq[n] = f[k]
+    assert 5.5 < freq[40] < 7.5
+    assert abs(freq[12] / freq[40] - 1) < 0.01
+    x0 = m.disturbed_state(**{"truck leading wheelset__y": 3e-3})
+    tr = simulate(m, 0.3, x0, speed=70.0, solver="implicit", max_step=5e-4, output_step=0.01)
+    assert tr.status == "completed" and np.ptp(tr["truck leading wheelset.y"]) > 1e-3

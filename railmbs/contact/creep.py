@@ -23,7 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kalker import kalker_coefficients, spin_moment_coefficient
+from ._jit import njit
+from .kalker import kalker_coefficients
 
 G_STEEL = 8.2e10
 NU_STEEL = 0.28
@@ -87,22 +88,19 @@ def _broadcast(core):
     return law
 
 
-def _linear_forces(xi_x, xi_y, phi, a, b, G, c):
-    c11, c22, c23 = c
+@njit(cache=True)
+def linear_core(xi_x, xi_y, phi, a, b, G, c11, c22, c23):
+    """Kalker's linear forces (Fx, Fy, Mz) on the wheel with C33 from
+    :func:`~railmbs.contact.kalker.spin_moment_coefficient` (compiled scalar core)."""
     ab = a * b
     sab = math.sqrt(ab)
-    c33 = spin_moment_coefficient(a / b, c23)
+    c33 = 32.0 / (15.0 * math.pi) * c23 * (a / b) ** -1.5
     return (-G * ab * c11 * xi_x, -G * ab * (c22 * xi_y + sab * c23 * phi),
             G * ab * sab * c23 * xi_y - G * ab * ab * c33 * phi)
 
 
-def _kalker_linear(xi_x, xi_y, phi, a, b, N, mu, G, nu, c, **_):
-    """Kalker's linear theory (no saturation): Fx = -G ab C11 xi_x,
-    Fy = -G ab (C22 xi_y + sqrt(ab) C23 phi), Mz = G (ab)^1.5 C23 xi_y - G (ab)^2 C33 phi."""
-    return _linear_forces(xi_x, xi_y, phi, a, b, G, c)
-
-
-def _cubic_factor(F_lin: float, muN: float) -> float:
+@njit(cache=True)
+def cubic_factor(F_lin, muN):
     """Johnson-Vermeulen cubic: F = mu N (u - u^2/3 + u^3/27) for u = F'/(mu N) < 3, else mu N.
     Returns F/F' (0 without normal force)."""
     if muN <= 0:
@@ -113,40 +111,30 @@ def _cubic_factor(F_lin: float, muN: float) -> float:
     return 1.0 - u / 3.0 + u * u / 27.0 if u < 3.0 else 1.0 / u
 
 
-def _shen_hedrick_elkins(xi_x, xi_y, phi, a, b, N, mu, G, nu, c, **_):
-    """Shen, Hedrick & Elkins (1983): the Kalker linear forces *including spin* in Fy, with their
-    resultant saturated by the Johnson-Vermeulen cubic; both components and the spin moment are
-    scaled by the same factor."""
-    fx, fy, mz = _linear_forces(xi_x, xi_y, phi, a, b, G, c)
-    f = _cubic_factor(math.hypot(fx, fy), mu * N)
+@njit(cache=True)
+def she_core(xi_x, xi_y, phi, a, b, N, mu, G, c11, c22, c23):
+    """Shen-Hedrick-Elkins (Fx, Fy, Mz) (compiled scalar core of :func:`shen_hedrick_elkins`)."""
+    fx, fy, mz = linear_core(xi_x, xi_y, phi, a, b, G, c11, c22, c23)
+    f = cubic_factor(math.hypot(fx, fy), mu * N)
     return fx * f, fy * f, mz * f
 
 
-def _vermeulen_johnson(xi_x, xi_y, phi, a, b, N, mu, G, nu, c, **_):
-    """Vermeulen & Johnson (1964): cubic saturation of the resultant of the longitudinal and lateral
-    creep forces, with Kalker's C11, C22 for the initial slopes; the theory has no spin, so ``phi``
-    is ignored and Mz = 0."""
-    fx = -G * a * b * c[0] * xi_x
-    fy = -G * a * b * c[1] * xi_y
-    f = _cubic_factor(math.hypot(fx, fy), mu * N)
+@njit(cache=True)
+def vermeulen_johnson_core(xi_x, xi_y, a, b, N, mu, G, c11, c22):
+    """Vermeulen-Johnson (Fx, Fy, 0) (compiled scalar core of :func:`vermeulen_johnson`)."""
+    fx = -G * a * b * c11 * xi_x
+    fy = -G * a * b * c22 * xi_y
+    f = cubic_factor(math.hypot(fx, fy), mu * N)
     return fx * f, fy * f, 0.0
 
 
-def _polach(xi_x, xi_y, phi, a, b, N, mu, G, nu, c, *, kA: float = 1.0, kS: float = 1.0, A_fric: float = 1.0,
-            B_fric: float = 0.0, speed: float | None = None, **_):
-    """Polach's method (Vehicle System Dynamics 33 (1999) 728-739; extended 2005).
-
-    F = (2 N mu / pi) [kA eps / (1 + (kA eps)^2) + arctan(kS eps)] along the resultant creepage, with
-    eps = pi G a b C_J s_C / (4 N mu); spin adds the lateral force of Polach's spin formula.
-    ``kA``, ``kS`` (-): reduction factors of the 2005 extension (1 = original method).
-    ``A_fric`` (-), ``B_fric`` (s/m): falling friction mu = mu0 [(1 - A) exp(-B w) + A] with the slip
-    velocity w = s_C * ``speed`` (m/s); the default A = 1 keeps mu constant. Mz = 0.
-    """
-    c11, c22, c23 = c
+@njit(cache=True)
+def polach_core(xi_x, xi_y, phi, a, b, N, mu, G, c11, c22, c23, kA, kS, A_fric, B_fric, speed):
+    """Polach (Fx, Fy, 0) (compiled scalar core of :func:`polach`; ``speed`` NaN: constant mu)."""
     sy_c = xi_y + phi * a if abs(xi_y + phi * a) > abs(xi_y) else xi_y
     sc = math.hypot(xi_x, sy_c)
     s = math.hypot(xi_x, xi_y)
-    if speed is not None and A_fric != 1.0:
+    if not math.isnan(speed) and A_fric != 1.0:
         mu = mu * ((1 - A_fric) * math.exp(-B_fric * sc * speed) + A_fric)
     muN = mu * N
     if sc <= 0 or muN <= 0:
@@ -159,6 +147,40 @@ def _polach(xi_x, xi_y, phi, a, b, N, mu, G, nu, c, *, kA: float = 1.0, kS: floa
     de = (eps_m**2 - 1) / (eps_m**2 + 1)
     fys = 9.0 / 16.0 * a * muN * km * (eps_m * (-(de**3) / 3 + de**2 / 2 - 1.0 / 6.0) + (1 - de**2) ** 1.5 / 3.0)
     return -Fres * xi_x / sc, -(Fres * xi_y + fys * phi) / sc, 0.0
+
+
+def _kalker_linear(xi_x, xi_y, phi, a, b, N, mu, G, nu, c, **_):
+    """Kalker's linear theory (no saturation): Fx = -G ab C11 xi_x,
+    Fy = -G ab (C22 xi_y + sqrt(ab) C23 phi), Mz = G (ab)^1.5 C23 xi_y - G (ab)^2 C33 phi."""
+    return linear_core(xi_x, xi_y, phi, a, b, G, *c)
+
+
+def _shen_hedrick_elkins(xi_x, xi_y, phi, a, b, N, mu, G, nu, c, **_):
+    """Shen, Hedrick & Elkins (1983): the Kalker linear forces *including spin* in Fy, with their
+    resultant saturated by the Johnson-Vermeulen cubic; both components and the spin moment are
+    scaled by the same factor."""
+    return she_core(xi_x, xi_y, phi, a, b, N, mu, G, *c)
+
+
+def _vermeulen_johnson(xi_x, xi_y, phi, a, b, N, mu, G, nu, c, **_):
+    """Vermeulen & Johnson (1964): cubic saturation of the resultant of the longitudinal and lateral
+    creep forces, with Kalker's C11, C22 for the initial slopes; the theory has no spin, so ``phi``
+    is ignored and Mz = 0."""
+    return vermeulen_johnson_core(xi_x, xi_y, a, b, N, mu, G, c[0], c[1])
+
+
+def _polach(xi_x, xi_y, phi, a, b, N, mu, G, nu, c, *, kA: float = 1.0, kS: float = 1.0, A_fric: float = 1.0,
+            B_fric: float = 0.0, speed: float | None = None, **_):
+    """Polach's method (Vehicle System Dynamics 33 (1999) 728-739; extended 2005).
+
+    F = (2 N mu / pi) [kA eps / (1 + (kA eps)^2) + arctan(kS eps)] along the resultant creepage, with
+    eps = pi G a b C_J s_C / (4 N mu); spin adds the lateral force of Polach's spin formula.
+    ``kA``, ``kS`` (-): reduction factors of the 2005 extension (1 = original method).
+    ``A_fric`` (-), ``B_fric`` (s/m): falling friction mu = mu0 [(1 - A) exp(-B w) + A] with the slip
+    velocity w = s_C * ``speed`` (m/s); the default A = 1 keeps mu constant. Mz = 0.
+    """
+    return polach_core(xi_x, xi_y, phi, a, b, N, mu, G, *c, kA, kS, A_fric, B_fric,
+                       math.nan if speed is None else float(speed))
 
 
 def _fastsim(xi_x, xi_y, phi, a, b, N, mu, G, nu, c, **options):

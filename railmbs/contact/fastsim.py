@@ -4,7 +4,7 @@ The ellipse (semi-axes ``a`` along the rolling direction x, ``b`` lateral) is cu
 parallel to x; each strip into ``nx`` elements. Material enters at the leading edge x = a(y) free of
 traction; marching backwards, the traction grows by the rigid slip over the flexibility L,
 ``p -= dx * (xi_x - phi y, xi_y + phi x) / L`` (componentwise L1, L2, L3), and is cut back to the
-traction bound ``mu p_z`` where it exceeds it (slip). All strips march together (numpy).
+traction bound ``mu p_z`` where it exceeds it (slip). Compiled (numba), one element at a time.
 
 Traction bound: ``"parabolic"`` (Kalker's original, p_z = 2N/(pi a b) (1 - x^2/a^2 - y^2/b^2)) or
 ``"elliptic"`` (Hertzian, p_z = 3N/(2 pi a b) sqrt(...)).
@@ -17,13 +17,17 @@ approximate. CONTACT blends the two with the creepage size; that is not implemen
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from ._jit import njit
 from .kalker import kalker_coefficients
 
 DEFAULT_GRID = (40, 40)
+BOUNDS = ("parabolic", "elliptic")
+FLEXIBILITIES = ("three", "single")
 
 
 @dataclass(frozen=True)
@@ -45,7 +49,64 @@ def flexibilities(a: float, b: float, G: float, nu: float, coefficients=None) ->
     """Kalker's flexibilities L1, L2, L3 (m/Pa) that reproduce the linear theory (``coefficients``:
     C11, C22, C23 if already known)."""
     c11, c22, c23 = kalker_coefficients(a / b, nu) if coefficients is None else coefficients
-    return (8 * a / (3 * c11 * G), 8 * a / (3 * c22 * G), np.pi * a * np.sqrt(a / b) / (4 * c23 * G))
+    return flexibilities_core(a, b, G, c11, c22, c23)
+
+
+@njit(cache=True)
+def flexibilities_core(a, b, G, c11, c22, c23):
+    """L1, L2, L3 (m/Pa) from Kalker's coefficients (compiled)."""
+    return 8 * a / (3 * c11 * G), 8 * a / (3 * c22 * G), math.pi * a * math.sqrt(a / b) / (4 * c23 * G)
+
+
+@njit(cache=True)
+def fastsim_core(xi_x, xi_y, phi, a, b, N, mu, G, c11, c22, c23, nx, ny, elliptic, single, PX, PY, XX):
+    """FASTSIM's forces (Fx, Fy, Mz) on the wheel and the number of slipping elements (compiled; the
+    one implementation behind :func:`fastsim` and the wheel-rail kernel). ``elliptic``: Hertzian
+    traction bound (else parabolic); ``single``: Kalker's single weighted flexibility (else three).
+    ``PX``, ``PY``, ``XX`` (nx, ny): filled with the tractions (Pa) and element x (m) when they have
+    nx rows (pass (0, 0) arrays otherwise)."""
+    if N <= 0.0:
+        return 0.0, 0.0, 0.0, 0
+    L1, L2, L3 = flexibilities_core(a, b, G, c11, c22, c23)
+    if single:
+        den = math.sqrt(xi_x**2 + xi_y**2 + phi**2 * a * b)
+        L = (abs(xi_x) * L1 + abs(xi_y) * L2 + abs(phi) * math.sqrt(a * b) * L3) / den if den > 0 else L1
+        L1 = L2 = L3 = L
+    if elliptic:
+        p0, power = 1.5 * N / (math.pi * a * b), 0.5
+    else:
+        p0, power = 2 * N / (math.pi * a * b), 1.0
+    keep = PX.shape[0] == nx
+    dy = 2 * b / ny
+    Fx = Fy = Mz = 0.0
+    nslip = 0
+    for j in range(ny):
+        yj = -b + (j + 0.5) * dy
+        aj = a * math.sqrt(1 - (yj / b) ** 2)
+        dx = 2 * aj / nx
+        dA = dx * dy
+        sx = xi_x / L1 - phi * yj / L3  # slip rate term constant along the strip
+        px = py = 0.0
+        for k in range(nx):
+            x = aj - (k + 0.5) * dx
+            step = dx * (0.5 if k == 0 else 1.0)
+            xm = x + 0.5 * step
+            px -= step * sx
+            py -= step * (xi_y / L2 + phi * xm / L3)
+            arg = 1 - (x / a) ** 2 - (yj / b) ** 2
+            g = mu * p0 * (arg**power if arg > 0.0 else 0.0)
+            mag = math.hypot(px, py)
+            if mag > g:
+                sc = g / mag if mag > 0 else 1.0
+                px *= sc
+                py *= sc
+                nslip += 1
+            Fx += px * dA
+            Fy += py * dA
+            Mz += (x * py - yj * px) * dA
+            if keep:
+                PX[k, j], PY[k, j], XX[k, j] = px, py, x
+    return Fx, Fy, Mz, nslip
 
 
 def fastsim(xi_x: float, xi_y: float, phi: float, a: float, b: float, N: float, mu: float,
@@ -69,60 +130,20 @@ def fastsim(xi_x: float, xi_y: float, phi: float, a: float, b: float, N: float, 
         raise ValueError(f"normal force (N) and friction (-) must be >= 0, got N={N}, mu={mu}")
     if nx < 2 or ny < 2:
         raise ValueError(f"FASTSIM grid must have at least 2x2 elements, got {nx}x{ny}")
+    if flexibility not in FLEXIBILITIES:
+        raise ValueError(f"flexibility must be 'three' or 'single', got {flexibility!r}")
+    if bound not in BOUNDS:
+        raise ValueError(f"bound must be 'parabolic' or 'elliptic', got {bound!r}")
     if N == 0:
         return FastsimResult(0.0, 0.0, 0.0, 0.0)
-    L1, L2, L3 = flexibilities(a, b, G, nu, coefficients)
-    if flexibility == "single":
-        den = np.sqrt(xi_x**2 + xi_y**2 + phi**2 * a * b)
-        if den > 0:
-            L = (abs(xi_x) * L1 + abs(xi_y) * L2 + abs(phi) * np.sqrt(a * b) * L3) / den
-        else:
-            L = L1
-        L1 = L2 = L3 = L
-    elif flexibility != "three":
-        raise ValueError(f"flexibility must be 'three' or 'single', got {flexibility!r}")
-    if bound == "parabolic":
-        p0, power = 2 * N / (np.pi * a * b), 1.0
-    elif bound == "elliptic":
-        p0, power = 1.5 * N / (np.pi * a * b), 0.5
-    else:
-        raise ValueError(f"bound must be 'parabolic' or 'elliptic', got {bound!r}")
-
-    dy = 2 * b / ny
-    yj = -b + (np.arange(ny) + 0.5) * dy
-    aj = a * np.sqrt(1 - (yj / b) ** 2)
-    dx = 2 * aj / nx
-    px = np.zeros(ny)
-    py = np.zeros(ny)
-    sx = xi_x / L1 - phi * yj / L3  # slip rate terms constant along a strip
-    Fx = Fy = Mz = 0.0
-    nslip = 0
-    keep = return_tractions
-    PX = np.empty((nx, ny)) if keep else None
-    PY = np.empty((nx, ny)) if keep else None
-    XX = np.empty((nx, ny)) if keep else None
-    for k in range(nx):
-        x = aj - (k + 0.5) * dx
-        step = dx * (0.5 if k == 0 else 1.0)
-        xm = x + 0.5 * step
-        px = px - step * sx
-        py = py - step * (xi_y / L2 + phi * xm / L3)
-        arg = np.clip(1 - (x / a) ** 2 - (yj / b) ** 2, 0.0, None)
-        g = mu * p0 * arg**power
-        mag = np.hypot(px, py)
-        slip = mag > g
-        if slip.any():
-            scale = np.where(slip, g / np.where(mag > 0, mag, 1.0), 1.0)
-            px = px * scale
-            py = py * scale
-            nslip += int(slip.sum())
-        dA = dx * dy
-        Fx += float(np.sum(px * dA))
-        Fy += float(np.sum(py * dA))
-        Mz += float(np.sum((x * py - yj * px) * dA))
-        if keep:
-            PX[k], PY[k], XX[k] = px, py, x
+    c11, c22, c23 = kalker_coefficients(a / b, nu) if coefficients is None else coefficients
+    shape = (nx, ny) if return_tractions else (0, 0)
+    PX, PY, XX = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+    Fx, Fy, Mz, nslip = fastsim_core(float(xi_x), float(xi_y), float(phi), float(a), float(b), float(N), float(mu),
+                                     float(G), float(c11), float(c22), float(c23), int(nx), int(ny),
+                                     bound == "elliptic", flexibility == "single", PX, PY, XX)
     frac = nslip / (nx * ny)
-    if keep:
+    if return_tractions:
+        yj = -b + (np.arange(ny) + 0.5) * (2 * b / ny)
         return FastsimResult(Fx, Fy, Mz, frac, XX, np.broadcast_to(yj, (nx, ny)).copy(), PX, PY)
     return FastsimResult(Fx, Fy, Mz, frac)

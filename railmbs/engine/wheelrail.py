@@ -30,16 +30,16 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
-from ..contact.creep import ALIASES, scalar_creep_law
+from ..contact.creep import ALIASES
 from ..contact.ellipse import ellipse_columns
+from ..contact.fastsim import BOUNDS, DEFAULT_GRID, FLEXIBILITIES
 from ..contact.hertz import effective_modulus
 from ..vehicle.specs import ConicalContact, CreepLawSpec, LinearCreep, TableContact, Wheelset
 from . import wheelrail_kernel as wk
-from .trackframe import DPHI_REF, KAPPA, KAPPA_REF, PHI, PHI_REF, PSI, Y, Z
+from .trackframe import COLUMNS, PSI, Y
 
 SIDES = ("left", "right")
 POINT_COLUMNS = ("delta", "y_track", "z_track", "gap", "hz_m", "hz_n", "hz_pen", "AB", "c11", "c22", "c23", "wheel_y")
-_DELTA, _Y, _Z, _GAP, _M, _N, _PEN, _AB, _C11, _C22, _C23, _WY = range(len(POINT_COLUMNS))
 _INACTIVE_GAP = 1.0  # m: a slot without a contact point
 
 
@@ -147,13 +147,8 @@ def _rxyz_g(rot) -> tuple:
     return ((1.0, 0.0, sb), (0.0, ca, -sa * cb), (0.0, sa, ca * cb))
 
 
-def _to_frame(v, psi: float, phi: float) -> list:
-    """Vector in the local track axes (rolled by phi, yawed by psi relative to the vehicle frame)
-    expressed in the vehicle frame."""
-    c, s = math.cos(phi), math.sin(phi)
-    x, y, z = v[0], c * v[1] - s * v[2], s * v[1] + c * v[2]
-    c, s = math.cos(psi), math.sin(psi)
-    return [c * x - s * y, s * x + c * y, z]
+_STRAIGHT = np.zeros(len(COLUMNS))  # the track sample of straight track
+_NO_DETAIL = np.zeros((0, wk.N_DETAIL))
 
 
 @dataclass
@@ -240,53 +235,47 @@ class WheelRailElement:
     def __post_init__(self) -> None:
         ws = self.wheelset
         self._Iy = ws.inertia[1] if ws.gyroscopic_inertia is None else ws.gyroscopic_inertia
-        self._load_factor = 1.0
+        self._estar = 0.0
         if isinstance(self.contact, ConicalContact):
             self.r_centre = ws.r0
+            if not isinstance(self.creep, LinearCreep):
+                raise ValueError(f"{ws.name}: conical wheels carry no contact ellipse, so they need fixed creep "
+                                 f"coefficients (LinearCreep); got the creep law {self.creep.law!r}")
         elif isinstance(self.contact, TableContact):
             t = self.contact.table
             if abs(t.r0 - ws.r0) > 1e-9:
                 raise ValueError(f"{ws.name}: contact table r0 = {t.r0} m differs from the wheelset r0 = {ws.r0} m")
-            self._prepare_table()
-        if isinstance(self.creep, CreepLawSpec):
-            self._law = scalar_creep_law(self.creep.law)
-        if isinstance(self.contact, TableContact):
             self._estar = effective_modulus(self.contact.E, self.contact.nu)
+            self._prepare_table()
         self._build_kernel()
 
     # --- table preparation ------------------------------------------------------------------------
     def _prepare_table(self) -> None:
         t = self.contact.table
         nu = self.creep.nu if isinstance(self.creep, CreepLawSpec) else self.contact.nu
-        names, cols = ["z", "phi"], [t["z"], t["phi"]]
+        cols = [t["z"], t["phi"]]
         self._slots = {}
         for side in SIDES:
             slots = _contact_slots(t, side, single=not (self.contact.two_point and self.normal == "elastic"),
                                    fade=self.contact.fade)
             self._slots[side] = len(slots)
-            for k, slot in enumerate(slots):
+            for slot in slots:
                 ell, _ = ellipse_columns(slot["A"], slot["B"], nu)
                 slot.update(ell)
                 if "approach_scale" in slot:  # the approach at the tabulated force is the table's
                     slot["hz_pen"] = slot["hz_pen"] * slot["approach_scale"]
                 slot["AB"] = slot["A"] + np.maximum(slot["B"], 0.02 * slot["A"])
-                for f in POINT_COLUMNS:
-                    names.append(f"{side}{k}_{f}")
-                    cols.append(slot[f])
+                cols += [slot[f] for f in POINT_COLUMNS]
         data = np.column_stack(cols)
         # C1 interpolation (monotone cubic Hermite): a piecewise-linear table has a kink at every row,
-        # which forces adaptive integrators into tiny steps; PCHIP keeps jumps local without overshoot
+        # which forces adaptive integrators into tiny steps; PCHIP keeps jumps local without overshoot.
+        # The kernel evaluates the cubic per interval as polynomial coefficients in w (Horner form).
         slopes = PchipInterpolator(t.y, data, axis=0).derivative()(t.y) * t.dy
         self._y0 = float(t.y[0])
         self._inv_dy = 1.0 / t.dy
         self._n = t.y.size
-        self._rows = [tuple(r) for r in data.tolist()]  # Python floats: fast scalar access
-        self._slopes = [tuple(r) for r in slopes.tolist()]
-        # the same Hermite cubic per interval as polynomial coefficients in w (Horner form, numpy):
-        # evaluating all columns at once costs a few numpy operations instead of a Python loop
         a, b, da, db = data[:-1], data[1:], slopes[:-1], slopes[1:]
         self._coef = np.ascontiguousarray(np.stack([a, da, 3 * (b - a) - 2 * da - db, 2 * (a - b) + da + db], axis=1))
-        self._ix = {n: i for i, n in enumerate(names)}
         self.r_centre = 0.5 * (float(t("left_r", 0.0)) + float(t("right_r", 0.0)))
         self.y_range = t.y_range
 
@@ -294,203 +283,73 @@ class WheelRailElement:
         """Wheelset height (m) and roll (rad) in rigid contact at lateral displacement ``y`` (m)."""
         if isinstance(self.contact, ConicalContact):
             return 0.0, 0.0
-        flag = self.out_of_table
-        row = self._row(y)[0]
-        self.out_of_table = flag
-        return float(row[0]), float(row[1])
+        z, phi, _ = wk.rigid_contact(self._kernel_params, self._kernel_coef, float(y))
+        return float(z), float(phi)
 
     def rigid_contact_height(self) -> float:
         """Wheelset vertical displacement (m) at which the centred wheelset touches both rails."""
         return self.rigid_contact(0.0)[0]
 
-    def _row(self, y: float):
-        """Table row at y (monotone cubic Hermite) and the slopes dz_r/dy, dphi_r/dy of its first two columns."""
-        s = (y - self._y0) * self._inv_dy
-        i = int(s)
-        if s < 0 or i >= self._n - 1:
-            self.out_of_table = True
-            i = 0 if s < 0 else self._n - 2
-            w = 0.0 if s < 0 else 1.0
-        else:
-            w = s - i
-        a, b = self._rows[i], self._rows[i + 1]
-        da, db = self._slopes[i], self._slopes[i + 1]
-        w2 = w * w
-        c = self._coef[i]
-        row = (((c[3] * w + c[2]) * w + c[1]) * w + c[0]).tolist()
-        g00, g10, g01, g11 = 6 * w2 - 6 * w, 3 * w2 - 4 * w + 1, 6 * w - 6 * w2, 3 * w2 - 2 * w
-        inv = self._inv_dy
-        dz = (g00 * a[0] + g10 * da[0] + g01 * b[0] + g11 * db[0]) * inv
-        dphi = (g00 * a[1] + g10 * da[1] + g01 * b[1] + g11 * db[1]) * inv
-        return row, dz, dphi
-
-    # --- contact points ---------------------------------------------------------------------------
-    def _points(self, y: float, z: float, phi: float, yd: float, zd: float, phid: float, table_row=None):
-        """Active contact points: (wheel index 0/1, rho, delta, N or None, row, column offset).
-        ``table_row``: :meth:`_row` at y if the caller has it already."""
-        if isinstance(self.contact, ConicalContact):
-            lam, l0, r0 = self.contact.conicity, self.contact.l0, self.wheelset.r0
-            return [(0, (0.0, l0, -(r0 + lam * y)), 0.0, None, None, 0),
-                    (1, (0.0, -l0, -(r0 - lam * y)), 0.0, None, None, 0)]
-        row, dz_dy, dphi_dy = table_row if table_row is not None else self._row(y)
-        z_r, phi_r = row[0], row[1]
-        out = []
-        for w, (side, sgn) in enumerate((("left", 1.0), ("right", -1.0))):
-            offsets = [self._ix[f"{side}{k}_delta"] for k in range(self._slots[side])]
-            if self.normal == "kinematic":
-                # the point in rigid contact (smallest gap) carries the static load
-                o = min(offsets, key=lambda o: row[o + _GAP])
-                out.append((w, (0.0, row[o + _Y] - y, row[o + _Z] - (self.wheelset.r0 + z_r)), row[o], None, row, o))
-                continue
-            dz, dphi = z - z_r, phi - phi_r
-            dphid = phid - dphi_dy * yd
-            for o in offsets:
-                delta = row[o]
-                ry = row[o + _Y] - y
-                rz = row[o + _Z] - (self.wheelset.r0 + z_r)
-                sd, cd = math.sin(delta), math.cos(delta)
-                # normal approach: displacement of the point from the rigid-contact configuration,
-                # less the gap the point had there
-                pen = sgn * (-rz * dphi) * sd - (dz + ry * dphi) * cd - row[o + _GAP] * cd
-                if pen <= 0.0:
-                    continue
-                N = self._estar * (pen / (row[o + _PEN] * row[o + _AB] ** (1.0 / 3.0))) ** 1.5
-                pen_rate = -sgn * rz * dphid * sd - (zd - dz_dy * yd + ry * dphid) * cd
-                N = N + self.contact.damping * wk.damping_onset(pen) * pen_rate
-                if N > 0.0:
-                    out.append((w, (0.0, ry, rz), delta, N, row, o))
-        return out
-
     # --- forces -----------------------------------------------------------------------------------
-    def evaluate(self, t: float, disp, rot, vel, angvel, record: bool = True):
-        """Contact forces for the wheelset state (track axes; rot = roll, spin perturbation, yaw).
+    def track_sample(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """The track under the wheelset at time ``t`` (s): the :data:`~railmbs.engine.trackframe.COLUMNS`
+        (m, rad, 1/m) and their derivatives along the route, zeros on straight track."""
+        if self.track is None:
+            return _STRAIGHT, _STRAIGHT
+        g, d = self.track(self.speed.distance(t))
+        return np.asarray(g, dtype=float), np.asarray(d, dtype=float)
 
-        Returns a :class:`ContactState` (per wheel: summed normal, lateral and vertical forces; angle,
-        creepages and creep forces of its most loaded point), or with ``record=False`` just
-        (force, moment) lists."""
-        V, kap, frame_rate, g, disp, rot, vel, angvel = self._track_axes(t, disp, rot, vel, angvel)
-        y, z = disp[1], disp[2]
-        phi, psi = rot[0], rot[2]
-        body_angvel = angvel  # of the coordinates: the gyroscopic couple below
-        table_row = None
-        if self.normal == "kinematic" and isinstance(self.contact, TableContact):
-            # quasi-static contact: the contact points move as those of a wheelset in rigid contact, at
-            # the table's height and roll for its lateral displacement (the held z and roll coordinates
-            # stay centred). The roll matters: on level rails both contact points lie equally deep below
-            # the axle in track axes, and the rolling-radius difference acts through the rolled spin axis.
-            # Like the roll inertia, the gyroscopic couple of this geometric roll is left out: at the
-            # flange (d phi_r / dy up to 10 rad/m) it would act as an impulsive yaw moment.
-            table_row = self._row(y)
-            row, dz_dy, dphi_dy = table_row
-            z, phi = row[0], row[1]
-            vel = (vel[0], vel[1], dz_dy * vel[1])
-            angvel = (dphi_dy * vel[1], angvel[1], angvel[2])
-        Omega = V / self.r_centre
-        # total angular velocity: measured perturbation + nominal spin about the rolled/yawed axle
-        ea = (-math.sin(psi) * math.cos(phi), math.cos(psi) * math.cos(phi), math.sin(phi))
-        w = (angvel[0] + Omega * ea[0], angvel[1] + Omega * ea[1], angvel[2] + Omega * ea[2])
-        vc = (V + vel[0], vel[1], vel[2])
-        e1 = (math.cos(psi), math.sin(psi), 0.0)
-        F = [0.0, 0.0, 0.0]
-        M = [0.0, 0.0, 0.0]
-        if record:
-            normals, lat, vert = [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]
-            best = [None, None]
-        pts = []
-        row = None
-        for wheel, rho, delta, N, row, o in self._points(y, z, phi, vel[1], vel[2], angvel[0], table_row):
-            sgn = 1.0 if wheel == 0 else -1.0
-            sd, cd = math.sin(delta), math.cos(delta)
-            n = (0.0, -sgn * sd, cd)
-            # lateral in-plane axis e_t = n x e1 (normalised), rolling axis e_x = e_t x n
-            et = (n[1] * e1[2] - n[2] * e1[1], n[2] * e1[0] - n[0] * e1[2], n[0] * e1[1] - n[1] * e1[0])
-            nt = math.sqrt(et[0] ** 2 + et[1] ** 2 + et[2] ** 2)
-            et = (et[0] / nt, et[1] / nt, et[2] / nt)
-            ex = (et[1] * n[2] - et[2] * n[1], et[2] * n[0] - et[0] * n[2], et[0] * n[1] - et[1] * n[0])
-            # in a curve the track frame turns at V kappa: the rail under a wheel at lateral position
-            # y_c is longer by the factor (1 - kappa y_c), and the yaw rate adds to the spin
-            s = (vc[0] + w[1] * rho[2] - w[2] * rho[1] - V * kap * (y + rho[1]),
-                 vc[1] + w[2] * rho[0] - w[0] * rho[2],
-                 vc[2] + w[0] * rho[1] - w[1] * rho[0])
-            xi = ((s[0] * ex[0] + s[1] * ex[1] + s[2] * ex[2]) / V, (s[0] * et[0] + s[1] * et[1] + s[2] * et[2]) / V,
-                  (w[0] * n[0] + w[1] * n[1] + w[2] * n[2]) / V + kap * n[2])
-            if N is None:  # kinematic or conical: first estimate from the static wheel load
-                N = self.wheel_load / cd
-            pts.append([wheel, rho, delta, N, row, o, n, ex, et, xi])
-        if self.normal == "kinematic" and row is not None and len(pts) == 2:
-            self._load_factor = self._vertical_load_factor(V, g)
-            self._load_transfer(pts)
-        for wheel, rho, delta, N, row, o, n, ex, et, xi in pts:
-            fx, fy, mz = self._creep(N, xi, row, o)
-            f0 = fx * ex[0] + fy * et[0]
-            f1 = N * n[1] + fx * ex[1] + fy * et[1]
-            f2 = N * n[2] + fx * ex[2] + fy * et[2]
-            F[0] += f0
-            F[1] += f1
-            F[2] += f2
-            M[0] += rho[1] * f2 - rho[2] * f1
-            M[1] += rho[2] * f0 - rho[0] * f2 + mz * n[1]
-            M[2] += rho[0] * f1 - rho[1] * f0 + mz * n[2]
-            if record:
-                normals[wheel] += N
-                lat[wheel] += f1
-                vert[wheel] += f2
-                if best[wheel] is None or N > best[wheel][0]:
-                    best[wheel] = (N, delta, xi, (fx, fy, mz), y + rho[1])
-        F, M = self._vehicle_axes(F, M, g, Omega, body_angvel, frame_rate)
+    def points(self, t: float, disp, rot, vel, angvel) -> np.ndarray:
+        """One row per active contact point (columns ``D_*`` of :mod:`.wheelrail_kernel`: wheel 0 left /
+        1 right, N (N), angle (rad), creepages (-, -, 1/m), creep forces (N, N, N m), lateral and
+        vertical force in the local track axes (N), contact position y (m), semi-axes a, b (m) and
+        Kalker's C11, C22, C23) for the state as in :meth:`evaluate`."""
+        return self._evaluate(t, disp, rot, vel, angvel, True)[2]
+
+    def evaluate(self, t: float, disp, rot, vel, angvel, record: bool = True):
+        """Contact forces for the wheelset state in the vehicle frame (relative to its flexible track;
+        rot = roll, spin perturbation, yaw; angvel without the nominal spin), by the compiled
+        equations of :mod:`.wheelrail_kernel`.
+
+        Returns a :class:`ContactState` (per wheel: summed normal, lateral and vertical forces in the
+        local track axes; angle, creepages and creep forces of its most loaded point), or with
+        ``record=False`` just (force, moment) lists in the vehicle frame."""
+        F, M, detail, g = self._evaluate(t, disp, rot, vel, angvel, record)
         if not record:
             return F, M
+        V = self.speed(t)
+        normals, lat, vert = [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]
+        best = [None, None]
+        for d in detail:
+            w, N = int(d[wk.D_WHEEL]), float(d[wk.D_N])
+            normals[w] += N
+            lat[w] += float(d[wk.D_LAT])
+            vert[w] += float(d[wk.D_VERT])
+            if best[w] is None or N > best[w][0]:
+                best[w] = (N, float(d[wk.D_DELTA]), (float(d[wk.D_XIX]), float(d[wk.D_XIY]), float(d[wk.D_SPIN])),
+                           (float(d[wk.D_FX]), float(d[wk.D_FY]), float(d[wk.D_MZ])), float(d[wk.D_RAIL_Y]))
+        cps, sps = math.cos(g[PSI]), math.sin(g[PSI])
+        y = cps * (disp[1] - g[Y]) - sps * disp[0]  # in the local track axes
         empty = (0.0, float("nan"), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), float("nan"))
         b = [bb if bb is not None else empty for bb in best]
         return ContactState(t, V, y, tuple(normals), (b[0][2], b[1][2]), (b[0][3], b[1][3]), tuple(lat), tuple(vert),
                             (b[0][1], b[1][1]), (b[0][4], b[1][4]), tuple(F), tuple(M), self.out_of_table)
 
-    def _track_axes(self, t: float, disp, rot, vel, angvel):
-        """Speed V (m/s), track curvature (1/m), the vehicle frame's roll and yaw rates (rad/s), the
-        track geometry under the wheelset (None on straight track) and the wheelset state in the local
-        track axes."""
-        V = self.speed(t)
-        if self.track is None:
-            return V, 0.0, (0.0, 0.0), None, disp, rot, vel, angvel
-        # track under the wheelset: its position, heading, cant and their rates in the vehicle frame
-        g, d = self.track(self.speed.distance(t))
-        frame_rate = (V * g[DPHI_REF], V * g[KAPPA_REF])
-        cps, sps = math.cos(g[PSI]), math.sin(g[PSI])
-        dy = disp[1] - g[Y]
-        disp = (cps * disp[0] + sps * dy, cps * dy - sps * disp[0], disp[2] - g[Z])
-        rot = (rot[0] - g[PHI], rot[1], rot[2] - g[PSI])
-        vy = vel[1] - V * d[Y]
-        vel = (cps * vel[0] + sps * vy, cps * vy - sps * vel[0], vel[2] - V * d[Z])
-        angvel = (angvel[0] - V * d[PHI], angvel[1], angvel[2] - V * d[PSI])
-        return V, g[KAPPA], frame_rate, g, disp, rot, vel, angvel
-
-    def _vertical_load_factor(self, V: float, g) -> float:
-        """Weight and centrifugal force normal to the canted track plane, per unit weight (-)."""
-        if g is None:
-            return 1.0
-        return math.cos(g[PHI_REF]) - V * V * g[KAPPA_REF] * math.sin(g[PHI_REF]) / self.gravity
-
-    def _vehicle_axes(self, F, M, g, Omega: float, angvel, frame_rate):
-        """Contact force and moment from the local track axes back to the vehicle frame, plus the
-        gyroscopic couple of the nominal spin (absolute yaw and roll rates)."""
-        if g is not None:
-            F, M = _to_frame(F, g[PSI], g[PHI]), _to_frame(M, g[PSI], g[PHI])
-        M[0] += self._Iy * Omega * (angvel[2] + frame_rate[1])
-        M[2] -= self._Iy * Omega * (angvel[0] + frame_rate[0])
-        return F, M
-
-    def forces(self, t: float, disp, rot, vel, angvel):
-        """Total contact force (N) and moment (N m) on the wheelset, vehicle frame: the compiled kernel
-        where it covers the model (:mod:`.wheelrail_kernel`), else :meth:`evaluate`."""
-        if self._kernel_params is None:
-            return self.evaluate(t, disp, rot, vel, angvel, record=False)
-        V, kap, frame_rate, g, disp, rot, vel, angvel = self._track_axes(t, disp, rot, vel, angvel)
-        Omega = V / self.r_centre
-        r = wk.contact_forces(self._kernel_params, self._kernel_coef, V, Omega, kap, self._vertical_load_factor(V, g),
-                           disp[1], disp[2], rot[0], rot[2], vel[0], vel[1], vel[2], angvel[0], angvel[1], angvel[2])
+    def _evaluate(self, t: float, disp, rot, vel, angvel, record: bool):
+        """(F, M lists in the vehicle frame, detail rows of the active points, track sample)."""
+        g, dg = self.track_sample(t)
+        detail = np.zeros((wk.MAX_POINTS, wk.N_DETAIL)) if record else _NO_DETAIL
+        r = wk.vehicle_forces(self._kernel_params, self._kernel_coef, self.speed(t), self._Iy, float(disp[0]),
+                              float(disp[1]), float(disp[2]), float(rot[0]), float(rot[2]), float(vel[0]),
+                              float(vel[1]), float(vel[2]), float(angvel[0]), float(angvel[1]), float(angvel[2]), g,
+                              dg, detail)
         if r[6]:
             self.out_of_table = True
-        return self._vehicle_axes([r[0], r[1], r[2]], [r[3], r[4], r[5]], g, Omega, angvel, frame_rate)
+        return [r[0], r[1], r[2]], [r[3], r[4], r[5]], detail[:int(r[7])], g
+
+    def forces(self, t: float, disp, rot, vel, angvel):
+        """Total contact force (N) and moment (N m) on the wheelset, vehicle frame (see :meth:`evaluate`)."""
+        return self.evaluate(t, disp, rot, vel, angvel, record=False)
 
     @property
     def _mask_array(self) -> np.ndarray:
@@ -499,23 +358,17 @@ class WheelRailElement:
         return self._mask_cache[1]
 
     def _build_kernel(self) -> None:
-        """Parameter vector and table coefficients of the compiled kernel, or None where it does not
-        apply (no numba, FASTSIM, conical wheels with a nonlinear law)."""
-        self._kernel_params = None
+        """Parameter vector and table coefficients of the compiled equations."""
         self._kernel_coef = np.zeros((0, 4, 0))
         table = isinstance(self.contact, TableContact)
         linear = isinstance(self.creep, LinearCreep)
-        law = None if linear else ALIASES.get(self.creep.law.lower().replace("-", "_"), self.creep.law.lower())
-        if not wk.HAVE_NUMBA or (not linear and law not in wk.LAW_CODES):
-            return
-        if not table and not (isinstance(self.contact, ConicalContact) and linear):
-            return
         p = np.zeros(wk.N_PARAMS)
         p[wk.P_TABLE] = float(table)
         p[wk.P_KINEMATIC] = float(self.normal == "kinematic")
         p[wk.P_R0] = self.wheelset.r0
         p[wk.P_WHEEL_LOAD] = self.wheel_load
         p[wk.P_R_CENTRE] = self.r_centre
+        p[wk.P_GRAVITY] = self.gravity
         p[wk.P_SPEED] = np.nan
         p[wk.P_KA] = p[wk.P_KS] = p[wk.P_A_FRIC] = 1.0
         if linear:
@@ -523,6 +376,10 @@ class WheelRailElement:
             c = self.creep
             p[wk.P_F11], p[wk.P_F22], p[wk.P_F23], p[wk.P_F33] = c.f11, c.f22, c.f23, c.f33
         else:
+            law = ALIASES.get(self.creep.law.lower().replace("-", "_"), self.creep.law.lower().replace("-", "_"))
+            if law not in wk.LAW_CODES:
+                raise ValueError(f"{self.wheelset.name}: creep law {self.creep.law!r} is not one of "
+                                 f"{', '.join(wk.LAW_CODES)}")
             p[wk.P_LAW] = wk.LAW_CODES[law]
             p[wk.P_MU], p[wk.P_G], p[wk.P_NU] = self.creep.mu, self.creep.G, self.creep.nu
             opts = dict(self.creep.options)
@@ -530,6 +387,13 @@ class WheelRailElement:
                 p[idx] = float(opts.pop(key, p[idx]))
             speed = opts.pop("speed", None)
             p[wk.P_SPEED] = np.nan if speed is None else float(speed)
+            nx, ny = opts.pop("nx", DEFAULT_GRID[0]), opts.pop("ny", DEFAULT_GRID[1])
+            bound, flex = opts.pop("bound", "parabolic"), opts.pop("flexibility", "three")
+            if bound not in BOUNDS or flex not in FLEXIBILITIES or int(nx) < 2 or int(ny) < 2:
+                raise ValueError(f"{self.wheelset.name}: FASTSIM options bound in {BOUNDS}, flexibility in "
+                                 f"{FLEXIBILITIES}, nx, ny >= 2; got {bound!r}, {flex!r}, {nx}, {ny}")
+            p[wk.P_FS_NX], p[wk.P_FS_NY] = int(nx), int(ny)
+            p[wk.P_FS_ELLIPTIC], p[wk.P_FS_SINGLE] = float(bound == "elliptic"), float(flex == "single")
         if table:
             p[wk.P_ESTAR] = self._estar
             p[wk.P_DAMPING] = self.contact.damping
@@ -539,47 +403,6 @@ class WheelRailElement:
         else:
             p[wk.P_CONICITY], p[wk.P_L0] = self.contact.conicity, self.contact.l0
         self._kernel_params = p
-
-    def _creep(self, N: float, xi, row, o):
-        """Creep forces (Fx, Fy, Mz) at one point for normal force N (N) and creepages xi."""
-        if isinstance(self.creep, LinearCreep):
-            c = self.creep
-            return -c.f11 * xi[0], -c.f22 * xi[1] - c.f23 * xi[2], c.f23 * xi[1] - c.f33 * xi[2]
-        if N <= 0.0:
-            return 0.0, 0.0, 0.0
-        cr = self.creep
-        cc = (3.0 * N / (4.0 * self._estar * row[o + _AB])) ** (1.0 / 3.0)
-        return self._law(xi[0], xi[1], xi[2], row[o + _M] * cc, row[o + _N] * cc, N, cr.mu, cr.G, cr.nu,
-                         (row[o + _C11], row[o + _C22], row[o + _C23]), **cr.options)
-
-    def _load_transfer(self, pts, iterations: int = 3) -> None:
-        """Quasi-static normal forces of a wheelset held in z and roll: the two wheels together carry
-        twice the static wheel load and the contact forces have no roll moment about the wheelset
-        centre (the suspension's forces are taken as symmetric). A flange force therefore loads the
-        flanging wheel, as on a real wheelset, instead of being capped at W tan(delta). Solved by a
-        fixed-point iteration with the creep forces taken per unit normal force (2x2 linear system per
-        iteration)."""
-        W2 = 2.0 * self.wheel_load * self._load_factor
-        for _ in range(iterations):
-            a = []  # per wheel: vertical force and roll moment per newton of normal force
-            for _w, rho, _d, N, row, o, n, ex, et, xi in pts:
-                fx, fy, _ = self._creep(N, xi, row, o)
-                # creep forces counted per unit normal force (secant): exact once they saturate (F ~ mu N)
-                k = 1.0 / N if N > 1e-9 else 0.0
-                gy = n[1] + (fx * ex[1] + fy * et[1]) * k
-                gz = n[2] + (fx * ex[2] + fy * et[2]) * k
-                a.append((gz, rho[1] * gz - rho[2] * gy))
-            (a11, a21), (a12, a22) = a
-            det = a11 * a22 - a12 * a21
-            if abs(det) < 1e-12:
-                return
-            nl = W2 * a22 / det
-            nr = -W2 * a21 / det
-            if nl < 0.0:  # left wheel lifts: the right carries the vertical load alone
-                nl, nr = 0.0, W2 / a12
-            elif nr < 0.0:
-                nl, nr = W2 / a11, 0.0
-            pts[0][3], pts[1][3] = max(nl, 0.0), max(nr, 0.0)
 
     def relative_y(self, t: float, y: float, y_track: float = 0.0) -> float:
         """Lateral displacement (m) of the wheelset relative to the track under it, from its
@@ -631,33 +454,14 @@ class WheelRailElement:
         return disp, rot, vel, w, G, axle
 
     def generic_user_function(self, mbs, t, itemNumber, q, q_t):
-        """Exudyn ``ObjectGenericODE2`` force user function over (wheelset node, spin, track nodes):
-        the contact forces as generalised forces on the wheelset's Rxyz coordinates and its spin,
-        and their reaction on the track coordinates."""
+        """Generalised contact forces over (wheelset node, spin, track nodes), as one block of
+        :class:`~railmbs.engine.wheelrail_group.WheelRailGroup` (diagnostics and tests; Exudyn calls
+        the group)."""
         self.calls += 1
-        if self.track is None and self._kernel_params is not None:  # straight track: all compiled
-            V = self.speed(t)
-            Omega = V / self.r_centre
-            out, oot = wk.generalised_forces(self._kernel_params, self._kernel_coef, V, Omega, self._Iy,
-                                             self._mask_array, self.spin_dofs, self.track_dofs,
-                                             np.asarray(q, dtype=float), np.asarray(q_t, dtype=float))
-            if oot:
-                self.out_of_table = True
-            return out
-        if not isinstance(q, list):  # numpy arrays from Exudyn: Python floats are much faster below
-            q, q_t = q.tolist(), q_t.tolist()
-        disp, rot, vel, w, G, axle = self._node_state(q, q_t)
-        F, M = self.forces(t, disp, rot, vel, w)
-        k = self.free_mask
-        out = [F[0] * k[0], F[1] * k[1], F[2] * k[2]]
-        M0, M1, M2 = M
-        out += [(G[0][0] * M0 + G[1][0] * M1 + G[2][0] * M2) * k[3],
-                (G[0][1] * M0 + G[1][1] * M1 + G[2][1] * M2) * k[4],
-                (G[0][2] * M0 + G[1][2] * M1 + G[2][2] * M2) * k[5]]
-        if axle is not None:
-            out.append(M0 * axle[0] + M1 * axle[1] + M2 * axle[2])
-        if self.track_dofs:
-            out.append(-F[1])
-            if self.track_dofs > 1:
-                out.append(-F[2])
+        g, dg = self.track_sample(t)
+        out, oot = wk.generalised_forces(self._kernel_params, self._kernel_coef, self.speed(t), self._Iy,
+                                         self._mask_array, self.spin_dofs, self.track_dofs,
+                                         np.asarray(q, dtype=float), np.asarray(q_t, dtype=float), g, dg)
+        if oot:
+            self.out_of_table = True
         return out

@@ -10,11 +10,12 @@ differentiates an object numerically, calls that object's user function twice pe
 * gives Exudyn the Jacobian of those forces (``jacobianUserFunction``), by central differences in
   compiled code (:func:`~railmbs.engine.wheelrail_kernel.group_jacobian`), one call per Jacobian.
 
-On curves the kernel samples each wheelset's track table itself (the :class:`TrackSampler` arrays).
-On an irregular route (whose irregularity sampler is Python) or with a creep law the kernel does
-not cover, the same object calls each element's
-:meth:`~railmbs.engine.wheelrail.WheelRailElement.generic_user_function` and forms the block
-Jacobian by forward differences with Exudyn's own step rule, so results there are unchanged.
+On curves the kernel samples each wheelset's track table itself (the :class:`TrackSampler` arrays);
+on an irregular route, whose irregularity sampler is Python, the samples are taken in Python once
+per call and passed in. Wheelsets with differently laid-out contact tables (not one vehicle's
+usual case) are evaluated one by one through
+:meth:`~railmbs.engine.wheelrail.WheelRailElement.generic_user_function`, with a block Jacobian by
+forward differences.
 """
 
 from __future__ import annotations
@@ -46,8 +47,10 @@ class WheelRailGroup:
         self._out = np.zeros(self.dim)
         kernels = [el._kernel_params for el in elements]
         coefs = [el._kernel_coef for el in elements]
-        plain = all(el.track is None or el.track.irregularity is None for el in elements)
-        self._compiled = all(k is not None for k in kernels) and len({c.shape for c in coefs}) == 1 and plain
+        # irregular routes: the irregularity sampler is Python, so the track samples come from Python
+        self._python_track = any(el.track is not None and el.track.irregularity is not None for el in elements)
+        self._no_ext = np.zeros((0, 2, wk.N_TRACK))
+        self._compiled = len({c.shape for c in coefs}) == 1
         if self._compiled:
             self._P = np.ascontiguousarray(np.stack(kernels))
             self._P[:, wk.P_GRAVITY] = [el.gravity for el in elements]
@@ -63,8 +66,17 @@ class WheelRailGroup:
 
     @property
     def compiled(self) -> bool:
-        """True when forces and Jacobian run in the compiled kernel (straight track, covered laws)."""
+        """True when all wheelsets run in one compiled loop (they share the table layout)."""
         return self._compiled
+
+    def _ext(self, t: float) -> np.ndarray:
+        """Track samples taken in Python (irregular routes) or an empty array."""
+        if not self._python_track:
+            return self._no_ext
+        out = np.zeros((len(self.elements), 2, wk.N_TRACK))
+        for j, el in enumerate(self.elements):
+            out[j, 0], out[j, 1] = el.track_sample(t)
+        return out
 
     def force(self, mbs, t: float, itemNumber: int, q, q_t):
         """Exudyn ``forceUserFunction``: generalised contact forces on the object's coordinates."""
@@ -74,7 +86,7 @@ class WheelRailGroup:
                 el.calls += 1
             sp = self._speed
             oot = wk.group_forces(self._P, self._coef, sp(t), sp.distance(t), self._Iy, self._masks, self._ns,
-                                  self._nt, self.starts, self._tracks, np.asarray(q, dtype=float),
+                                  self._nt, self.starts, self._tracks, self._ext(t), np.asarray(q, dtype=float),
                                   np.asarray(q_t, dtype=float), self._out)
             if oot:
                 for j, el in enumerate(self.elements):
@@ -99,7 +111,8 @@ class WheelRailGroup:
             flags = [el.out_of_table for el in self.elements]  # a perturbed state is not the motion
             sp = self._speed
             jac = wk.group_jacobian(self._P, self._coef, sp(t), sp.distance(t), self._Iy, self._masks, self._ns,
-                                    self._nt, self.starts, self._tracks, q, q_t, float(fODE2), float(fODE2_t),
+                                    self._nt, self.starts, self._tracks, self._ext(t), q, q_t, float(fODE2),
+                                    float(fODE2_t),
                                     REL_EPS_COMPILED)
             for el, f in zip(self.elements, flags, strict=True):
                 el.out_of_table = f

@@ -1,14 +1,15 @@
-"""Compiled wheel-rail force kernel: the total contact force and moment of one wheelset (numba).
+"""The wheel-rail equations of railmbs, compiled (numba): the one implementation.
 
-:meth:`railmbs.engine.wheelrail.WheelRailElement.evaluate` is the readable reference: it also
-returns per-wheel details (normal forces, creepages, contact angles) for trajectories. Exudyn calls the
-element tens of thousands of times per simulated second and needs only the totals, which this
-kernel computes with the same equations, compiled. ``tests/test_wheelrail_kernel.py`` checks that
-both give the same forces (to rounding) for every contact geometry, normal-force model and creep
-law the kernel covers; FASTSIM, which is not compiled, stays on the Python path.
+:func:`contact_forces` gives the contact points, normal forces, creepages and creep forces of one
+wheelset in the local track axes, their totals, and on request one row of details per point (what
+:meth:`railmbs.engine.wheelrail.WheelRailElement.evaluate` reports in trajectories);
+:func:`_generalised_into` adds the track-axes transforms (curves, cant) and the generalised forces
+on the Exudyn coordinates; :func:`group_forces` and :func:`group_jacobian` do every wheelset of a
+vehicle in one call (:mod:`railmbs.engine.wheelrail_group`). The creep laws are the compiled cores
+of :mod:`railmbs.contact.creep` and :mod:`railmbs.contact.fastsim`. Without numba the same code runs
+as Python (slowly).
 
-Everything is in SI units and in the local track axes: the caller transforms curved-track states
-in and the results out, and adds the nominal spin's gyroscopic couple.
+SI units throughout; the model is documented in :mod:`railmbs.engine.wheelrail`.
 """
 
 from __future__ import annotations
@@ -17,29 +18,20 @@ import math
 
 import numpy as np
 
-try:
-    from numba import njit
-
-    HAVE_NUMBA = True
-except ImportError:  # pragma: no cover - numba is a dependency; without it the Python path is used
-    HAVE_NUMBA = False
-
-    def njit(*args, **kwargs):
-        def wrap(f):
-            return f
-
-        return wrap
-
+from ..contact._jit import HAVE_NUMBA, njit  # noqa: F401 - HAVE_NUMBA re-exported
+from ..contact.creep import linear_core, polach_core, she_core, vermeulen_johnson_core
+from ..contact.fastsim import fastsim_core
 
 # creep law codes
 LAW_SPEC_LINEAR = 0  # fixed coefficients f11, f22, f23, f33 (LinearCreep)
-LAW_CODES = {"kalker": 1, "she": 2, "vermeulen_johnson": 3, "polach": 4}
+LAW_CODES = {"kalker": 1, "she": 2, "vermeulen_johnson": 3, "polach": 4, "fastsim": 5}
+LAW_CODES_KALKER, LAW_CODES_SHE, LAW_CODES_VJ, LAW_CODES_POLACH, LAW_CODES_FASTSIM = 1, 2, 3, 4, 5
 
 # parameter vector
 (P_TABLE, P_KINEMATIC, P_LAW, P_R0, P_WHEEL_LOAD, P_ESTAR, P_DAMPING, P_MU, P_G, P_NU, P_F11, P_F22, P_F23,
  P_F33, P_CONICITY, P_L0, P_Y0, P_INV_DY, P_NROWS, P_SLOTS_LEFT, P_SLOTS_RIGHT, P_KA, P_KS, P_A_FRIC, P_B_FRIC,
- P_SPEED, P_R_CENTRE, P_GRAVITY) = range(28)
-N_PARAMS = 28
+ P_SPEED, P_R_CENTRE, P_GRAVITY, P_FS_NX, P_FS_NY, P_FS_ELLIPTIC, P_FS_SINGLE) = range(32)
+N_PARAMS = 32
 # track sample columns (railmbs.engine.trackframe.COLUMNS)
 T_Y, T_Z, T_PSI, T_PHI, T_KAPPA, T_KAPPA_REF, T_PHI_REF, T_DKAPPA_REF, T_DPHI_REF = range(9)
 N_TRACK = 9
@@ -54,6 +46,10 @@ DAMPING_ONSET = 1e-5
 _DELTA, _Y, _Z, _GAP, _M, _N, _PEN, _AB, _C11, _C22, _C23 = range(11)
 SLOT_WIDTH = 12
 MAX_POINTS = 4
+# per-point detail columns of contact_forces (for trajectories and tests)
+(D_WHEEL, D_N, D_DELTA, D_XIX, D_XIY, D_SPIN, D_FX, D_FY, D_MZ, D_LAT, D_VERT, D_RAIL_Y, D_A, D_B, D_C11, D_C22,
+ D_C23) = range(17)
+N_DETAIL = 17
 
 
 @njit(cache=True)
@@ -65,66 +61,41 @@ def damping_onset(pen):
 
 
 @njit(cache=True)
+def _semi_axes(p, N, row, o):
+    """Contact ellipse semi-axes a, b (m) at normal force N (N) from the table's Hertz columns."""
+    cc = (3.0 * N / (4.0 * p[P_ESTAR] * row[o + _AB])) ** (1.0 / 3.0)
+    return row[o + _M] * cc, row[o + _N] * cc
+
+
+@njit(cache=True)
 def _creep(p, N, xix, xiy, sp, row, o):
-    """(Fx, Fy, Mz) on the wheel at one contact point (see :mod:`railmbs.contact.creep`)."""
+    """(Fx, Fy, Mz) on the wheel at one contact point: the compiled cores of
+    :mod:`railmbs.contact.creep` and :mod:`railmbs.contact.fastsim` (one implementation of each law)."""
     law = int(p[P_LAW])
     if law == LAW_SPEC_LINEAR:
         return (-p[P_F11] * xix, -p[P_F22] * xiy - p[P_F23] * sp, p[P_F23] * xiy - p[P_F33] * sp)
     if N <= 0.0:
         return 0.0, 0.0, 0.0
-    cc = (3.0 * N / (4.0 * p[P_ESTAR] * row[o + _AB])) ** (1.0 / 3.0)
-    a = row[o + _M] * cc
-    b = row[o + _N] * cc
+    a, b = _semi_axes(p, N, row, o)
     c11, c22, c23 = row[o + _C11], row[o + _C22], row[o + _C23]
     G, mu = p[P_G], p[P_MU]
-    if law == 4:  # Polach
-        syc = xiy + sp * a if abs(xiy + sp * a) > abs(xiy) else xiy
-        sc = math.hypot(xix, syc)
-        s = math.hypot(xix, xiy)
-        if not math.isnan(p[P_SPEED]) and p[P_A_FRIC] != 1.0:
-            A = p[P_A_FRIC]
-            mu = mu * ((1.0 - A) * math.exp(-p[P_B_FRIC] * sc * p[P_SPEED]) + A)
-        muN = mu * N
-        if sc <= 0.0 or muN <= 0.0:
-            return 0.0, 0.0, 0.0
-        cj = math.hypot(c11 * xix / s, c22 * xiy / s) if s > 0.0 else c22
-        eps = math.pi * G * a * b * cj * sc / (4.0 * muN)
-        kA, kS = p[P_KA], p[P_KS]
-        fres = 2.0 * muN / math.pi * (kA * eps / (1.0 + (kA * eps) ** 2) + math.atan(kS * eps))
-        km = 1.0 + 6.3 * (1.0 - math.exp(-a / b))
-        em = 8.0 * b * math.sqrt(a * b) * G * c23 * abs(syc) / (3.0 * km * muN)
-        de = (em * em - 1.0) / (em * em + 1.0)
-        shape = em * (-(de**3) / 3.0 + de * de / 2.0 - 1.0 / 6.0) + (1.0 - de * de) ** 1.5 / 3.0
-        fys = 9.0 / 16.0 * a * muN * km * shape
-        return -fres * xix / sc, -(fres * xiy + fys * sp) / sc, 0.0
-    ab = a * b
-    if law == 3:  # Vermeulen-Johnson: no spin
-        fx = -G * ab * c11 * xix
-        fy = -G * ab * c22 * xiy
-        mz = 0.0
-    else:
-        sab = math.sqrt(ab)
-        c33 = 32.0 / (15.0 * math.pi) * c23 * (a / b) ** -1.5
-        fx = -G * ab * c11 * xix
-        fy = -G * ab * (c22 * xiy + sab * c23 * sp)
-        mz = G * ab * sab * c23 * xiy - G * ab * ab * c33 * sp
-        if law == 1:  # Kalker linear
-            return fx, fy, mz
-    # Johnson-Vermeulen cubic saturation of the resultant (SHE and VJ)
-    muN = mu * N
-    flin = math.hypot(fx, fy)
-    if muN <= 0.0:
-        f = 0.0
-    elif flin <= 0.0:
-        f = 1.0
-    else:
-        u = flin / muN
-        f = 1.0 - u / 3.0 + u * u / 27.0 if u < 3.0 else 1.0 / u
-    return fx * f, fy * f, mz * f
+    if law == LAW_CODES_POLACH:
+        return polach_core(xix, xiy, sp, a, b, N, mu, G, c11, c22, c23, p[P_KA], p[P_KS], p[P_A_FRIC],
+                           p[P_B_FRIC], p[P_SPEED])
+    if law == LAW_CODES_VJ:
+        return vermeulen_johnson_core(xix, xiy, a, b, N, mu, G, c11, c22)
+    if law == LAW_CODES_KALKER:
+        return linear_core(xix, xiy, sp, a, b, G, c11, c22, c23)
+    if law == LAW_CODES_FASTSIM:
+        none = np.zeros((0, 0))  # no traction output
+        fx, fy, mz, _ = fastsim_core(xix, xiy, sp, a, b, N, mu, G, c11, c22, c23, int(p[P_FS_NX]), int(p[P_FS_NY]),
+                                     p[P_FS_ELLIPTIC] > 0.5, p[P_FS_SINGLE] > 0.5, none, none, none)
+        return fx, fy, mz
+    return she_core(xix, xiy, sp, a, b, N, mu, G, c11, c22, c23)
 
 
 @njit(cache=True)
-def contact_forces(p, coef, V, Omega, kap, load_factor, y, z, phi, psi, vx, vy, vz, wx, wy, wz):
+def contact_forces(p, coef, V, Omega, kap, load_factor, y, z, phi, psi, vx, vy, vz, wx, wy, wz, detail):
     """Total contact force and moment on the wheelset in the local track axes.
 
     p: parameter vector (``P_*``); coef: Hermite coefficients of the table, shape (rows - 1, 4,
@@ -133,9 +104,11 @@ def contact_forces(p, coef, V, Omega, kap, load_factor, y, z, phi, psi, vx, vy, 
     (rad) the wheelset's lateral and vertical displacement, roll and yaw; vx, vy, vz (m/s) its velocity;
     wx, wy, wz (rad/s) its angular velocity without the nominal spin.
 
-    Returns (Fx, Fy, Fz, Mx, My, Mz, out_of_table) with forces in N, moments in N m about the centre.
-    With quasi-static contact on a table, the contact points move with the rigid-contact height and
-    roll of the table row (see ``WheelRailElement.evaluate``).
+    Returns (Fx, Fy, Fz, Mx, My, Mz, out_of_table, points) with forces in N, moments in N m about the
+    centre. With quasi-static contact on a table, the contact points move with the rigid-contact
+    height and roll of the table row (the held z and roll coordinates stay centred). ``detail``: an
+    array (MAX_POINTS, N_DETAIL) that receives one row per active contact point (columns ``D_*``),
+    or an empty (0, N_DETAIL) array.
     """
     r0 = p[P_R0]
     out_of_table = 0.0
@@ -237,6 +210,7 @@ def contact_forces(p, coef, V, Omega, kap, load_factor, y, z, phi, psi, vx, vy, 
     if kinematic and table and npts == 2:
         _load_transfer(p, row, npts, pN, prho, pn, pex, pet, pxi, po, load_factor)
     F0 = F1 = F2 = M0 = M1 = M2 = 0.0
+    record = detail.shape[0] >= MAX_POINTS
     for k in range(npts):
         N = pN[k]
         fx, fy, mz = _creep(p, N, pxi[k, 0], pxi[k, 1], pxi[k, 2], row, po[k])
@@ -250,7 +224,18 @@ def contact_forces(p, coef, V, Omega, kap, load_factor, y, z, phi, psi, vx, vy, 
         M0 += ry * f2 - rz * f1
         M1 += rz * f0 + mz * pn[k, 1]
         M2 += -ry * f0 + mz * pn[k, 2]
-    return F0, F1, F2, M0, M1, M2, out_of_table
+        if record:
+            d = detail[k]
+            d[D_WHEEL], d[D_N], d[D_DELTA] = pw[k], N, pdelta[k]
+            d[D_XIX], d[D_XIY], d[D_SPIN] = pxi[k, 0], pxi[k, 1], pxi[k, 2]
+            d[D_FX], d[D_FY], d[D_MZ], d[D_LAT], d[D_VERT] = fx, fy, mz, f1, f2
+            d[D_RAIL_Y] = y + ry
+            if table and N > 0.0:
+                d[D_A], d[D_B] = _semi_axes(p, N, row, po[k])
+                d[D_C11], d[D_C22], d[D_C23] = row[po[k] + _C11], row[po[k] + _C22], row[po[k] + _C23]
+            else:
+                d[D_A] = d[D_B] = d[D_C11] = d[D_C22] = d[D_C23] = np.nan
+    return F0, F1, F2, M0, M1, M2, out_of_table, npts
 
 
 @njit(cache=True)
@@ -282,15 +267,14 @@ def _load_transfer(p, row, npts, pN, prho, pn, pex, pet, pxi, po, load_factor):
 
 
 @njit(cache=True)
-def generalised_forces(p, coef, V, Omega, Iy, mask, ns, nt, q, q_t):
-    """The wheel-rail object's generalised forces on straight track (what
+def generalised_forces(p, coef, V, Iy, mask, ns, nt, q, q_t, g, dg):
+    """The wheel-rail object's generalised forces for one wheelset (what
     ``WheelRailElement.generic_user_function`` returns): q, q_t are the coordinates of (wheelset Rxyz
     node (6), spin (``ns``), track masses (``nt``)); mask (6) zeroes the held node coordinates; Iy (kg
-    m^2) gives the nominal spin's gyroscopic couple; Omega must be V / r_centre. Returns (array of
-    generalised forces, out_of_table)."""
+    m^2) gives the nominal spin's gyroscopic couple; g, dg: the track under the wheelset and its
+    s-derivatives (zeros on straight track). Returns (array of generalised forces, out_of_table)."""
     out = np.empty(6 + ns + nt)
-    g = np.zeros(N_TRACK)
-    oot = _generalised_into(p, coef, V, Iy, mask, ns, nt, q, q_t, 0, out, g, g)
+    oot = _generalised_into(p, coef, V, Iy, mask, ns, nt, q, q_t, 0, out, g, dg, np.zeros((0, N_DETAIL)))
     return out, oot
 
 
@@ -313,14 +297,12 @@ def track_sample(rows, slopes, s0, inv_ds, n, s, g, dg):
 
 
 @njit(cache=True)
-def _generalised_into(p, coef, V, Iy, mask, ns, nt, q, q_t, i0, out, g, dg):
+def _generalised_into(p, coef, V, Iy, mask, ns, nt, q, q_t, i0, out, g, dg, detail):
     """Generalised forces of the wheelset whose coordinates start at ``q[i0]`` (node (6), spin (ns),
     track masses (nt)), written into ``out[i0:i0 + 6 + ns + nt]``, with the track under it ``g`` and
     its s-derivatives ``dg`` (the columns of :data:`railmbs.engine.trackframe.COLUMNS`; zeros on
-    straight track): the state goes into the local track axes, the contact forces come back into the
-    vehicle frame with the nominal spin's gyroscopic couple (absolute roll and yaw rates), as
-    ``WheelRailElement.forces`` does in Python. Returns out_of_table."""
-    Omega = V / p[P_R_CENTRE]
+    straight track; see :func:`vehicle_forces`), mapped onto the node's Rxyz coordinates, the spin
+    and the track masses. ``detail``: see :func:`contact_forces`. Returns out_of_table."""
     k = i0 + 6 + ns
     y = q[i0 + 1] - (q[k] if nt > 0 else 0.0)
     z = q[i0 + 2] - (q[k + 1] if nt > 1 else 0.0)
@@ -339,29 +321,8 @@ def _generalised_into(p, coef, V, Iy, mask, ns, nt, q, q_t, i0, out, g, dg):
         w0 += q_t[i0 + 6] * a0
         w1 += q_t[i0 + 6] * a1
         w2 += q_t[i0 + 6] * a2
-    # the state in the local track axes (heading psi_t, cant phi_t of the track under the wheelset)
-    cps, sps = math.cos(g[T_PSI]), math.sin(g[T_PSI])
-    x = q[i0]
-    dy = y - g[T_Y]
-    ly, lz = cps * dy - sps * x, z - g[T_Z]
-    vy = vy - V * dg[T_Y]
-    lvx, lvy, lvz = cps * q_t[i0] + sps * vy, cps * vy - sps * q_t[i0], vz - V * dg[T_Z]
-    lw0, lw2 = w0 - V * dg[T_PHI], w2 - V * dg[T_PSI]
-    grav = p[P_GRAVITY]
-    load = math.cos(g[T_PHI_REF])
-    if grav > 0.0:
-        load -= V * V * g[T_KAPPA_REF] * math.sin(g[T_PHI_REF]) / grav
-    F0, F1, F2, M0, M1, M2, oot = contact_forces(p, coef, V, Omega, g[T_KAPPA], load, ly, lz, q[i0 + 3] - g[T_PHI],
-                                                 q[i0 + 5] - g[T_PSI], lvx, lvy, lvz, lw0, w1, lw2)
-    # back to the vehicle frame (roll by the cant, then yaw by the heading)
-    c, s = math.cos(g[T_PHI]), math.sin(g[T_PHI])
-    F1, F2 = c * F1 - s * F2, s * F1 + c * F2
-    M1, M2 = c * M1 - s * M2, s * M1 + c * M2
-    c, s = cps, sps
-    F0, F1 = c * F0 - s * F1, s * F0 + c * F1
-    M0, M1 = c * M0 - s * M1, s * M0 + c * M1
-    M0 += Iy * Omega * (lw2 + V * g[T_KAPPA_REF])  # gyroscopic couple of the nominal spin
-    M2 -= Iy * Omega * (lw0 + V * g[T_DPHI_REF])
+    F0, F1, F2, M0, M1, M2, oot, _ = vehicle_forces(p, coef, V, Iy, q[i0], y, z, q[i0 + 3], q[i0 + 5], q_t[i0], vy,
+                                                    vz, w0, w1, w2, g, dg, detail)
     out[i0], out[i0 + 1], out[i0 + 2] = F0 * mask[0], F1 * mask[1], F2 * mask[2]
     out[i0 + 3] = (g00 * M0 + g10 * M1 + g20 * M2) * mask[3]
     out[i0 + 4] = (g01 * M0 + g11 * M1 + g21 * M2) * mask[4]
@@ -376,9 +337,44 @@ def _generalised_into(p, coef, V, Iy, mask, ns, nt, q, q_t, i0, out, g, dg):
 
 
 @njit(cache=True)
-def _samples(tracks, s):
+def vehicle_forces(p, coef, V, Iy, x, y, z, phi, psi, vx, vy, vz, w0, w1, w2, g, dg, detail):
+    """Total contact force (N) and moment (N m, about the wheelset centre) on a wheelset in the vehicle
+    frame, with the nominal spin's gyroscopic couple; its state (x, y, z m; roll phi, yaw psi rad;
+    velocity m/s; angular velocity rad/s without the nominal spin) is in the vehicle frame, relative
+    to the (flexible) track masses; g, dg: the track under it (zeros on straight track). The state
+    goes into the local track axes (heading psi_t, cant phi_t), :func:`contact_forces` works there,
+    and the forces come back. Returns (Fx, Fy, Fz, Mx, My, Mz, out_of_table, points), ``points`` the
+    number of rows of ``detail`` filled."""
+    Omega = V / p[P_R_CENTRE]
+    cps, sps = math.cos(g[T_PSI]), math.sin(g[T_PSI])
+    dy = y - g[T_Y]
+    ly, lz = cps * dy - sps * x, z - g[T_Z]
+    vy = vy - V * dg[T_Y]
+    lvx, lvy, lvz = cps * vx + sps * vy, cps * vy - sps * vx, vz - V * dg[T_Z]
+    lw0, lw2 = w0 - V * dg[T_PHI], w2 - V * dg[T_PSI]
+    grav = p[P_GRAVITY]
+    load = math.cos(g[T_PHI_REF])
+    if grav > 0.0:
+        load -= V * V * g[T_KAPPA_REF] * math.sin(g[T_PHI_REF]) / grav
+    F0, F1, F2, M0, M1, M2, oot, npts = contact_forces(p, coef, V, Omega, g[T_KAPPA], load, ly, lz, phi - g[T_PHI],
+                                                       psi - g[T_PSI], lvx, lvy, lvz, lw0, w1, lw2, detail)
+    # back to the vehicle frame (roll by the cant, then yaw by the heading)
+    c, s = math.cos(g[T_PHI]), math.sin(g[T_PHI])
+    F1, F2 = c * F1 - s * F2, s * F1 + c * F2
+    M1, M2 = c * M1 - s * M2, s * M1 + c * M2
+    F0, F1 = cps * F0 - sps * F1, sps * F0 + cps * F1
+    M0, M1 = cps * M0 - sps * M1, sps * M0 + cps * M1
+    M0 += Iy * Omega * (lw2 + V * g[T_KAPPA_REF])  # gyroscopic couple of the nominal spin
+    M2 -= Iy * Omega * (lw0 + V * g[T_DPHI_REF])
+    return F0, F1, F2, M0, M1, M2, oot, npts
+
+
+@njit(cache=True)
+def _samples(tracks, s, ext):
     """Track geometry and its s-derivatives under each wheelset at route position s (zeros where a
-    wheelset has no sampler, i.e. on straight track): arrays (wheelsets, N_TRACK)."""
+    wheelset has no sampler, i.e. on straight track): arrays (wheelsets, N_TRACK); ``ext`` when given."""
+    if ext.shape[0] > 0:
+        return ext[:, 0, :], ext[:, 1, :]
     rows, slopes, s0, inv_ds, nrows = tracks
     n = s0.size
     g, dg = np.zeros((n, N_TRACK)), np.zeros((n, N_TRACK))
@@ -389,28 +385,32 @@ def _samples(tracks, s):
 
 
 @njit(cache=True)
-def group_forces(P, coef, V, s, Iy, masks, ns, nt, starts, tracks, q, q_t, out):
+def group_forces(P, coef, V, s, Iy, masks, ns, nt, starts, tracks, ext, q, q_t, out):
     """Generalised forces of all wheelsets of a vehicle, written into ``out``: wheelset j has
     parameters ``P[j]``, table coefficients ``coef[j]``, gyroscopic inertia ``Iy[j]`` (kg m^2), mask
     ``masks[j]``, ``ns[j]`` spin and ``nt[j]`` track coordinates, and its coordinates start at
     ``q[starts[j]]``; V (m/s) and route position s (m) of the reference point; ``tracks`` = (rows,
-    slopes, s0, inv_ds, nrows) of each wheelset's track sampler (nrows 0: straight track). Returns the
-    number of wheelsets out of their table, with bit j set for wheelset j."""
-    g, dg = _samples(tracks, s)
+    slopes, s0, inv_ds, nrows) of each wheelset's track sampler (nrows 0: straight track), or ``ext``
+    (wheelsets, 2, N_TRACK): samples and s-derivatives taken in Python (irregular routes; empty
+    otherwise). Returns the wheelsets out of their table as a bit mask (bit j: wheelset j)."""
+    g, dg = _samples(tracks, s, ext)
     oot = 0
+    none = np.zeros((0, N_DETAIL))
     for j in range(P.shape[0]):
-        if _generalised_into(P[j], coef[j], V, Iy[j], masks[j], ns[j], nt[j], q, q_t, starts[j], out, g[j], dg[j]):
+        if _generalised_into(P[j], coef[j], V, Iy[j], masks[j], ns[j], nt[j], q, q_t, starts[j], out, g[j], dg[j],
+                             none):
             oot |= 1 << j
     return oot
 
 
 @njit(cache=True)
-def group_jacobian(P, coef, V, s, Iy, masks, ns, nt, starts, tracks, q, q_t, f_q, f_v, rel_eps):
+def group_jacobian(P, coef, V, s, Iy, masks, ns, nt, starts, tracks, ext, q, q_t, f_q, f_v, rel_eps):
     """Jacobian of the left-hand side of the wheel-rail object (minus the derivatives of
     :func:`group_forces`), f_q d/dq + f_v d/dq_t, by central differences in compiled code; each
     wheelset's forces depend only on its own coordinates, so the matrix is block diagonal. Step per
     coordinate: rel_eps * max(|value|, 1e-2) (SI units)."""
-    g, dg = _samples(tracks, s)
+    g, dg = _samples(tracks, s, ext)
+    none = np.zeros((0, N_DETAIL))
     dim = q.size
     jac = np.zeros((dim, dim))
     qp, vp = q.copy(), q_t.copy()
@@ -427,11 +427,30 @@ def group_jacobian(P, coef, V, s, Iy, masks, ns, nt, starts, tracks, q, q_t, f_q
                 x0 = x[c]
                 h = rel_eps * max(abs(x0), 1e-2)
                 x[c] = x0 + h
-                _generalised_into(P[j], coef[j], V, Iy[j], masks[j], ns[j], nt[j], qp, vp, i0, fp, g[j], dg[j])
+                _generalised_into(P[j], coef[j], V, Iy[j], masks[j], ns[j], nt[j], qp, vp, i0, fp, g[j], dg[j], none)
                 x[c] = x0 - h
-                _generalised_into(P[j], coef[j], V, Iy[j], masks[j], ns[j], nt[j], qp, vp, i0, fm, g[j], dg[j])
+                _generalised_into(P[j], coef[j], V, Iy[j], masks[j], ns[j], nt[j], qp, vp, i0, fm, g[j], dg[j], none)
                 x[c] = x0
                 sc = -fac / (2.0 * h)
                 for r in range(i0, i0 + d):
                     jac[r, c] += sc * (fp[r] - fm[r])
     return jac
+
+
+@njit(cache=True)
+def rigid_contact(p, coef, y):
+    """Wheelset height (m) and roll (rad) in rigid contact at lateral displacement y (m) from the
+    table (first two columns; clamped at the table's ends) and whether y lies outside it."""
+    n = int(p[P_NROWS])
+    s = (y - p[P_Y0]) * p[P_INV_DY]
+    if s < 0.0 or s >= n - 1:
+        i = 0 if s < 0.0 else n - 2
+        w = 0.0 if s < 0.0 else 1.0
+        out = True
+    else:
+        i = int(s)
+        w = s - i
+        out = False
+    z = ((coef[i, 3, 0] * w + coef[i, 2, 0]) * w + coef[i, 1, 0]) * w + coef[i, 0, 0]
+    phi = ((coef[i, 3, 1] * w + coef[i, 2, 1]) * w + coef[i, 1, 1]) * w + coef[i, 0, 1]
+    return z, phi, out
