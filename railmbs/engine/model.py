@@ -24,12 +24,8 @@ import exudyn as exu
 import numpy as np
 from exudyn.itemInterface import (
     CoordinateConstraint,
-    LoadForceVector,
     LoadMassProportional,
-    LoadTorqueVector,
     MarkerBodyMass,
-    MarkerBodyPosition,
-    MarkerBodyRigid,
     MarkerNodeCoordinate,
     NodeGenericODE2,
     NodePointGround,
@@ -45,7 +41,7 @@ from ..track.route import Route
 from ..vehicle.specs import COORDINATES, VehicleSpec, Wheelset
 from .elements import Assembly, add_element
 from .maxwell import add_maxwell_damper
-from .trackframe import TrackSampler, frame_loads
+from .trackframe import FrameLoads, TrackSampler
 from .wheelrail import SpeedProgram, WheelRailElement
 from .wheelrail_group import WheelRailGroup
 
@@ -194,16 +190,18 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
         # a free wheelset spin is its own coordinate (added with the wheel-rail element); the node's
         # middle Rxyz angle stays 0, so the accumulating spin angle never tilts the node's yaw axis
         names += [node_coordinate(b.name, c) for c in COORDINATES]
-        if curved:  # gravity in the canted frame, centrifugal and yaw-acceleration loads
-            force, torque = frame_loads(sampler(b.position[0]), prog, b.mass, b.inertia[2], vehicle.gravity)
-            mbs.AddLoad(LoadForceVector(markerNumber=mbs.AddMarker(MarkerBodyPosition(bodyNumber=o)),
-                                        loadVectorUserFunction=force))
-            if "yaw" in b.free:
-                mbs.AddLoad(LoadTorqueVector(markerNumber=mbs.AddMarker(MarkerBodyRigid(bodyNumber=o)),
-                                             loadVectorUserFunction=torque))
-        elif vehicle.gravity:
+        if curved:  # gravity in the canted frame, centrifugal and yaw-acceleration loads: below, all bodies at once
+            continue
+        if vehicle.gravity:
             mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=o)),
                                              loadVector=[0.0, 0.0, -vehicle.gravity]))
+    if curved:
+        loads = FrameLoads([sampler(b.position[0]) for b in vehicle.bodies], prog, [b.mass for b in vehicle.bodies],
+                           [b.inertia[2] for b in vehicle.bodies], ["yaw" in b.free for b in vehicle.bodies],
+                           vehicle.gravity)
+        mbs.AddObject(ObjectGenericODE2(nodeNumbers=[nodes[b.name] for b in vehicle.bodies],
+                                        massMatrix=np.zeros((loads.dim, loads.dim)), forceUserFunction=loads.force,
+                                        jacobianUserFunction=loads.jacobian))
     held = []
     for b in vehicle.bodies:
         free = set(b.free)

@@ -24,7 +24,9 @@ import math
 
 import numpy as np
 
+from ..contact._jit import njit
 from ..track.route import Route
+from .wheelrail_kernel import track_sample
 
 COLUMNS = ("y", "z", "psi", "phi", "kappa", "kappa_ref", "phi_ref", "dkappa_ref", "dphi_ref")
 Y, Z, PSI, PHI, KAPPA, KAPPA_REF, PHI_REF, DKAPPA_REF, DPHI_REF = range(len(COLUMNS))  # indices into a sample
@@ -87,6 +89,83 @@ class TrackSampler:
             d[PSI] += ddy
             d[PHI] += dphi
         return v, d
+
+
+def track_tables(samplers: list) -> tuple:
+    """The tables of the wheelsets' track samplers as arrays for the kernel: (rows, slopes) of shape
+    (wheelsets, rows, columns), padded with the last row; s0 (m), 1 / ds (1/m) and the row count per
+    wheelset (0: straight track, no sampler)."""
+    n = len(samplers)
+    nrows = np.array([s._n if s is not None else 0 for s in samplers], dtype=np.int64)
+    width = max(int(nrows.max()), 2)
+    rows = np.zeros((n, width, len(COLUMNS)))
+    slopes = np.zeros((n, width, len(COLUMNS)))
+    s0, inv = np.zeros(n), np.ones(n)
+    for j, smp in enumerate(samplers):
+        if smp is None:
+            continue
+        r, d = np.asarray(smp._rows, dtype=float), np.asarray(smp._d, dtype=float)
+        rows[j, :r.shape[0]], slopes[j, :r.shape[0]] = r, d
+        rows[j, r.shape[0]:], slopes[j, r.shape[0]:] = r[-1], d[-1]
+        s0[j], inv[j] = smp._s0, smp._inv
+    return rows, slopes, s0, inv, nrows
+
+
+@njit(cache=True)
+def _frame_load_forces(tables, mass, inertia_z, x_b, yaw, V, accel, s, gravity, q, out):
+    """Generalised inertial loads of the moving frame on every body (see :class:`FrameLoads`), written
+    into ``out`` over the bodies' Rxyz node coordinates ``q`` (6 per body)."""
+    rows, slopes, s0, inv_ds, nrows = tables
+    g = np.zeros(rows.shape[2])
+    dg = np.zeros(rows.shape[2])
+    for j in range(mass.size):
+        track_sample(rows[j], slopes[j], s0[j], inv_ds[j], nrows[j], s, g, dg)
+        kap, phi = g[KAPPA_REF], g[PHI_REF]
+        wz_dot = accel * kap + V * V * g[DKAPPA_REF]  # yaw acceleration of the frame (rad/s^2)
+        c, sn = math.cos(phi), math.sin(phi)
+        ac = V * V * kap
+        k = 6 * j
+        out[k] = 0.0
+        out[k + 1] = mass[j] * (-ac * c - gravity * sn - wz_dot * x_b[j])
+        out[k + 2] = mass[j] * (ac * sn - gravity * c)
+        tz = -inertia_z[j] * wz_dot if yaw[j] else 0.0
+        # a torque about the frame's z axis on the Rxyz angles (a, b, c): G^T (0, 0, tz)
+        out[k + 3] = 0.0
+        out[k + 4] = math.sin(q[k + 3]) * tz
+        out[k + 5] = math.cos(q[k + 3]) * math.cos(q[k + 4]) * tz
+
+
+class FrameLoads:
+    """The inertial loads of the moving frame on all bodies as one Exudyn ``ObjectGenericODE2`` over
+    their nodes (one compiled call per evaluation instead of two Python load functions per body):
+    gravity resolved in the canted frame, centrifugal force, the lateral force of the frame's yaw
+    acceleration at the body's longitudinal position and, for bodies free in yaw, the torque
+    -I_z Omega_z' (see the module docstring). The loads depend on time only (and, for the torque, on
+    the body's roll and pitch through the Rxyz mapping); like Exudyn's load vectors before, they add
+    nothing to the Jacobian."""
+
+    def __init__(self, samplers: list[TrackSampler], speed, masses, inertias_z, yaw_free, gravity: float):
+        self.tables = track_tables(samplers)
+        self.mass = np.asarray(masses, dtype=float)
+        self.inertia_z = np.asarray(inertias_z, dtype=float)
+        self.x_b = np.array([smp.offset for smp in samplers], dtype=float)
+        self.yaw = np.asarray(yaw_free, dtype=np.bool_)
+        self.speed = speed
+        self.gravity = float(gravity)
+        self.dim = 6 * self.mass.size
+        self._out = np.zeros(self.dim)
+        self._jac = np.zeros((self.dim, self.dim))
+
+    def force(self, mbs, t: float, itemNumber: int, q, q_t):
+        """Exudyn ``forceUserFunction`` (generalised loads on the bodies' node coordinates)."""
+        sp = self.speed
+        _frame_load_forces(self.tables, self.mass, self.inertia_z, self.x_b, self.yaw, sp(t), sp.acceleration(t),
+                           sp.distance(t), self.gravity, np.asarray(q, dtype=float), self._out)
+        return self._out
+
+    def jacobian(self, mbs, t: float, itemNumber: int, q, q_t, fODE2: float, fODE2_t: float) -> np.ndarray:
+        """Exudyn ``jacobianUserFunction``: zero (loads, as before)."""
+        return self._jac
 
 
 def frame_loads(sampler: TrackSampler, speed, mass: float, inertia_z: float, gravity: float):

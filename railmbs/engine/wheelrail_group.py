@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import wheelrail_kernel as wk
+from .trackframe import track_tables
 from .wheelrail import WheelRailElement
 
 REL_EPS_COMPILED = 1e-6  # central differences: truncation ~ (1e-8)^2, rounding ~ 1e-16 / 1e-8
@@ -61,7 +62,7 @@ class WheelRailGroup:
             self._ns = np.array([el.spin_dofs for el in elements], dtype=np.int64)
             self._nt = np.array([el.track_dofs for el in elements], dtype=np.int64)
             self._masks = np.array([el.free_mask for el in elements], dtype=float)
-            self._tracks = _track_tables([el.track for el in elements])
+            self._tracks = track_tables([el.track for el in elements])
         self._speed = elements[0].speed
 
     @property
@@ -138,23 +139,3 @@ class WheelRailGroup:
         for el, f in zip(self.elements, flags, strict=True):
             el.out_of_table = f
         return jac
-
-
-def _track_tables(samplers: list) -> tuple:
-    """The tables of the wheelsets' track samplers as arrays for the kernel: (rows, slopes) of shape
-    (wheelsets, rows, columns), padded with the last row; s0 (m), 1 / ds (1/m) and the row count per
-    wheelset (0: straight track, no sampler)."""
-    n = len(samplers)
-    nrows = np.array([s._n if s is not None else 0 for s in samplers], dtype=np.int64)
-    width = max(int(nrows.max()), 2)
-    rows = np.zeros((n, width, wk.N_TRACK))
-    slopes = np.zeros((n, width, wk.N_TRACK))
-    s0, inv = np.zeros(n), np.ones(n)
-    for j, smp in enumerate(samplers):
-        if smp is None:
-            continue
-        r, d = np.asarray(smp._rows, dtype=float), np.asarray(smp._d, dtype=float)
-        rows[j, :r.shape[0]], slopes[j, :r.shape[0]] = r, d
-        rows[j, r.shape[0]:], slopes[j, r.shape[0]:] = r[-1], d[-1]
-        s0[j], inv[j] = smp._s0, smp._inv
-    return rows, slopes, s0, inv, nrows
