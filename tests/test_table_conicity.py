@@ -237,8 +237,8 @@ def test_element_normal_force_at_the_rsgeo_penetration_is_the_tabulated_force(co
     m = assemble(cooperrider.truck(table="rsgeo", G=cooperrider.DYTSI_G), 50.0)
     el = m.elements["truck leading wheelset"]
     t = el.contact.table
-    rows = np.array(el._rows)
-    ix = el._ix
+    rows = el.table_data
+    ix = el.table_index
     es = effective_modulus(el.contact.E, el.contact.nu)
     N_tab = t["left_normal_force_rsgeo"]
     delta = rows[:, ix["left0_delta"]]
@@ -268,7 +268,7 @@ def test_dytsi_reading_of_the_rsgeo_penetration_column(cooperrider):
     m = assemble(cooperrider.truck(table="rsgeo", G=cooperrider.DYTSI_G, penetration="column"), 50.0)
     el = m.elements["truck leading wheelset"]
     t = el.contact.table
-    rows, ix = np.array(el._rows), el._ix
+    rows, ix = el.table_data, el.table_index
     es = effective_modulus(el.contact.E, el.contact.nu)
     for side in ("left", "right"):
         scale = rows[:, ix[f"{side}0_hz_pen"]] * rows[:, ix[f"{side}0_AB"]] ** (1 / 3)

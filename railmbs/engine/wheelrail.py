@@ -253,20 +253,23 @@ class WheelRailElement:
     def _prepare_table(self) -> None:
         t = self.contact.table
         nu = self.creep.nu if isinstance(self.creep, CreepLawSpec) else self.contact.nu
-        cols = [t["z"], t["phi"]]
+        names, cols = ["z", "phi"], [t["z"], t["phi"]]
         self._slots = {}
         for side in SIDES:
             slots = _contact_slots(t, side, single=not (self.contact.two_point and self.normal == "elastic"),
                                    fade=self.contact.fade)
             self._slots[side] = len(slots)
-            for slot in slots:
+            for k, slot in enumerate(slots):
                 ell, _ = ellipse_columns(slot["A"], slot["B"], nu)
                 slot.update(ell)
                 if "approach_scale" in slot:  # the approach at the tabulated force is the table's
                     slot["hz_pen"] = slot["hz_pen"] * slot["approach_scale"]
                 slot["AB"] = slot["A"] + np.maximum(slot["B"], 0.02 * slot["A"])
                 cols += [slot[f] for f in POINT_COLUMNS]
+                names += [f"{side}{k}_{f}" for f in POINT_COLUMNS]
         data = np.column_stack(cols)
+        # the kernel's table at the rows, columns by name (diagnostics and tests)
+        self.table_data, self.table_index = data, {n: i for i, n in enumerate(names)}
         # C1 interpolation (monotone cubic Hermite): a piecewise-linear table has a kink at every row,
         # which forces adaptive integrators into tiny steps; PCHIP keeps jumps local without overshoot.
         # The kernel evaluates the cubic per interval as polynomial coefficients in w (Horner form).
