@@ -166,7 +166,9 @@ def critical(
                                      "(1 tells four times slower decays from a limit cycle)"),
     solver: str = typer.Option("dopri5", help="dopri5 (adaptive explicit) or implicit (generalized-alpha, "
                                "fixed step; 3-6x faster with elastic contact)"),
-    step: float | None = typer.Option(None, help="step (s): DOPRI5's cap (0.01) or the implicit step (2.5e-4)"),
+    step: str | None = typer.Option(None, help="step (s): DOPRI5's cap (0.01) or the implicit step (2.5e-4); "
+                                    "'auto' (implicit): the largest of 2, 1, 0.5 ms that keeps the hunting "
+                                    "envelope and frequency within 0.5 % of 0.25 ms at the start speed"),
     workers: int = typer.Option(1, "--workers", help="orbit: processes for the monodromy matrix's runs (each "
                                 "assembles its own copy of the model; 2 on a 2-core machine)"),
     orbit_step: float = typer.Option(2.5e-4, "--orbit-step", help="orbit: integration step of the shooting "
@@ -197,6 +199,11 @@ def critical(
         _fail(f"--method must be continuation, ramping, sweep or orbit, got {method!r}")
     if not neutral >= 0:
         _fail(f"--neutral must be zero or positive (1/s), got {neutral}")
+    if step is not None and step != "auto":
+        try:
+            step = float(step)
+        except ValueError:
+            _fail(f"--step takes a step in s or 'auto', got {step!r}")
     try:
         opt = CriticalSpeedOptions(resolution=resolution, speed_step=speed_step, t_run=t_run, v_min=v_min,
                                    solver=solver, step=step, t_sustain=t_sustain, ramp_refine=ramp_refine,

@@ -139,6 +139,8 @@ BAD_INPUT = [
     (["critical", WS, "--t-sustain", "-2"], "t_sustain must be zero or positive (s)"),
     (["critical", WS, "--ramp-refine", "fit"], "ramp_refine must be one of"),
     (["critical", WS, "--neutral", "-1"], "--neutral must be zero or positive (1/s)"),
+    (["critical", WS, "--step", "fast"], "--step takes a step in s or 'auto'"),
+    (["critical", WS, "--step", "auto"], "step='auto' chooses the implicit solver's fixed step"),
     (["critical", "vehicles/cooperrider.py:truck", "--param", "primary_vertical_damping=-5"],
      "primary_vertical_damping must be zero or positive (N s/m)"),
     (["bifurcation", WS, "--t-sustain", "-1"], "t_sustain must be zero or positive (s)"),

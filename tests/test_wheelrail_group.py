@@ -171,3 +171,24 @@ def test_auto_step_needs_the_implicit_solver():
         CriticalSpeedOptions(step="auto", solver="implicit", step_tolerance=0.0)
     with pytest.raises(ValueError, match="resolved"):
         CriticalSpeedOptions(step="auto", solver="implicit").integrator()
+
+
+@pytest.mark.slow
+def test_auto_step_search_gives_the_fixed_step_v_n(cooperrider):
+    """Continuation v_n of the truck (4 s runs, 0.25 m/s) with step='auto' equals the one with the
+    validated 2.5e-4 s step. Measured on the car (docs/ARCHITECTURE.md, Speed): 60.156 m/s both,
+    25 s against 67 s wall."""
+    from railmbs.stability import nonlinear_critical_speed
+
+    res = {}
+    for step in ("auto", 2.5e-4):
+        m = assemble(cooperrider.truck(), 80.0)
+        opt = CriticalSpeedOptions(resolution=0.25, speed_step=5.0, t_run=4.0, v_min=20.0, solver="implicit",
+                                   step=step)
+        res[step] = nonlinear_critical_speed(m, "continuation", v_start=80.0, options=opt)
+    auto, fixed = res["auto"], res[2.5e-4]
+    print(auto.message, auto.v_nonlinear, fixed.v_nonlinear)
+    assert auto.status == fixed.status == "converged"
+    assert auto.run["step_choice"]["step_s"] > 2.5e-4
+    assert "implicit step" in auto.message
+    assert abs(auto.v_nonlinear - fixed.v_nonlinear) <= 0.25
