@@ -22,27 +22,14 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 from railmbs.engine import assemble, simulate
+from railmbs.engine.stepsize import envelope_and_frequency
 from railmbs.track import CircularCurve, Route
 from railmbs.vehicle.loader import load_script
 
 STEPS = (2.5e-4, 5e-4, 1e-3, 2e-3)
 T_RUN = 3.0  # s from the cycle state
 CASES = {"straight": (None, 120.0), "R1800": (Route((CircularCurve(1e5, 1800.0, superelevation=0.0523),)), 40.0)}
-
-
-def envelope_and_frequency(tr, coordinate: str, window: float = 2.0) -> tuple[float, float]:
-    """Half the peak-to-peak (m) of ``coordinate`` over the last ``window`` s about its mean, and its
-    frequency (Hz) from upward zero crossings."""
-    i = tr.names.index(coordinate)
-    sel = tr.t >= tr.t[-1] - window
-    y, t = tr.q[sel, i], tr.t[sel]
-    yc = y - y.mean()
-    up = t[1:][(yc[:-1] < 0) & (yc[1:] >= 0)]
-    f = (up.size - 1) / (up[-1] - up[0]) if up.size > 2 else float("nan")
-    return 0.5 * float(np.ptp(y)), float(f)
 
 
 def timed(fn):
@@ -60,18 +47,18 @@ def study(name: str, build, case: str, quick: bool = False) -> None:
     on_cycle = simulate(new, 8.0, x0, speed=V, solver="implicit", max_step=2.5e-4)
     xs = on_cycle.final_state
     print(f"\n{name}, {case} at {V:g} m/s: state after 8 s from 4.5 mm: {on_cycle.status}, "
-          f"envelope {envelope_and_frequency(on_cycle, ws)[0] * 1e3:.3f} mm")
+          f"envelope {envelope_and_frequency(on_cycle, ws, 2.0)[0] * 1e3:.3f} mm")
     ref, w_ref = timed(lambda: simulate(new, T_RUN, xs, speed=V, solver="dopri5", rtol=1e-8, atol=1e-10,
                                         max_step=1e-3, output_step=0.002))
-    e0, f0 = envelope_and_frequency(ref, ws)
+    e0, f0 = envelope_and_frequency(ref, ws, 2.0)
     print(f"  DOPRI5 rtol 1e-8: {T_RUN / w_ref:6.2f} sim-s/wall-s, envelope {e0 * 1e3:.4f} mm, {f0:.4f} Hz")
     print("  step (ms) | sim-s/wall-s new | baseline | ratio | envelope vs DOPRI5 | frequency vs DOPRI5")
     for h in STEPS[:2] if quick else STEPS:
         tr, w = timed(lambda h=h: simulate(new, T_RUN, xs, speed=V, solver="implicit", max_step=h, output_step=0.002))
         trb, wb = timed(lambda h=h: simulate(base, T_RUN, xs, speed=V, solver="implicit", max_step=h,
                                              output_step=0.002))
-        e, f = envelope_and_frequency(tr, ws)
-        eb, _ = envelope_and_frequency(trb, ws)
+        e, f = envelope_and_frequency(tr, ws, 2.0)
+        eb, _ = envelope_and_frequency(trb, ws, 2.0)
         print(f"  {h * 1e3:9.2f} | {T_RUN / w:16.2f} | {T_RUN / wb:8.2f} | {wb / w:5.2f} | {(e / e0 - 1):+17.3%} | "
               f"{(f / f0 - 1):+.3%}   ({tr.status}; baseline envelope {(eb / e0 - 1):+.3%})")
 
