@@ -1,4 +1,6 @@
-"""Wheel-rail force element of one wheelset (pure Python floats: it runs in Exudyn's inner loop).
+"""Wheel-rail force element of one wheelset: the model, its contact-table preparation and its
+per-wheel details; the equations themselves are compiled once in :mod:`.wheelrail_kernel`, and
+Exudyn calls all wheelsets of a vehicle together (:mod:`.wheelrail_group`).
 
 Kinematics (vehicle frame moving at speed V along straight track; rails move at -V):
 
