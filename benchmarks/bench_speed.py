@@ -27,7 +27,7 @@ from railmbs.engine.stepsize import envelope_and_frequency
 from railmbs.track import CircularCurve, Route
 from railmbs.vehicle.loader import load_script
 
-STEPS = (2.5e-4, 5e-4, 1e-3, 2e-3)
+STEPS = (2.5e-4, 5e-4, 1e-3, 2e-3, 3e-3, 4e-3)
 T_RUN = 3.0  # s from the cycle state
 CASES = {"straight": (None, 120.0), "R1800": (Route((CircularCurve(1e5, 1800.0, superelevation=0.0523),)), 40.0)}
 

@@ -18,7 +18,12 @@ import numpy as np
 from .model import Model
 from .solve import Trajectory, simulate
 
-CANDIDATES = (2e-3, 1e-3, 5e-4)  # s, tried from the largest
+# s, tried from the largest. Why not larger: on the Cooperrider car a 4 ms step keeps the envelope
+# at 80 m/s within 0.37 % of 0.25 ms, but a continuation with it reports a (numerical) derailment at
+# 60 m/s, where the 0.25 ms and 2 ms runs decay (measured 2026-12-20): a check at one speed does not
+# cover the flange impacts at the others, so the candidates stop at 2 ms, where the continuation v_n
+# equals the 0.25 ms one (60.156 m/s).
+CANDIDATES = (2e-3, 1e-3, 5e-4)
 REFERENCE_STEP = 2.5e-4  # s
 
 
