@@ -178,3 +178,37 @@ def test_fastsim_truck_runs_compiled_and_converges_with_the_grid(cooperrider):
     x0 = m.disturbed_state(**{"truck leading wheelset__y": 3e-3})
     tr = simulate(m, 0.3, x0, speed=70.0, solver="implicit", max_step=5e-4, output_step=0.01)
     assert tr.status == "completed" and np.ptp(tr["truck leading wheelset.y"]) > 1e-3
+
+
+@pytest.mark.parametrize("case", ["entry", "flexible"])
+def test_trajectory_contact_history_equals_evaluate_at_every_output(cooperrider, case):
+    """``simulate`` fills the contact history in one compiled call per wheelset
+    (``WheelRailElement.history``); it equals :meth:`evaluate` (via ``observe``) at every output time,
+    on a curve entry (track samples along the route) and on flexible track (relative coordinates)."""
+    from railmbs.track import parse_track
+
+    if case == "entry":
+        m = assemble(cooperrider.truck(), 30.0, route=parse_track("entry:R=600,h=0.1,ST=20,TC=40,CC=200"))
+        V = 30.0
+    else:
+        ft = FlexibleTrack(200.0, 4e7, 2e5, 300.0, 1e8, 5e5)
+        m = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=2e-5), 70.0,
+                     route=Route.straight(flexible=ft))
+        V = 70.0
+    x0 = m.disturbed_state(**{"truck leading wheelset__y": 4.5e-3})
+    tr = simulate(m, 0.4, x0, speed=V, solver="implicit", max_step=5e-4, output_step=0.005, position=0.0)
+    assert tr.status == "completed"
+    m.speed.s0 = 0.0  # observe at the run's route positions
+    for name, el in m.elements.items():
+        i0 = m.index(f"{name}.x")
+        h = tr.contact[name]
+        assert h["normal_left"].size == tr.t.size and np.median(h["normal_left"] + h["normal_right"]) > 1e5
+        for k in range(0, tr.t.size, 7):
+            st = el.observe(tr.t[k], tr.q[k], tr.v[k], i0)
+            for j, side in enumerate(("left", "right")):
+                assert h[f"normal_{side}"][k] == st.normal[j]
+                assert h[f"lateral_{side}"][k] == st.lateral[j]
+                assert h[f"y_over_q_{side}"][k] == st.y_over_q[j]
+                assert h[f"xi_y_{side}"][k] == st.creepage[j][1]
+                np.testing.assert_array_equal(h[f"angle_{side}"][k], st.contact_angle[j])
+            assert h["force_y"][k] == st.force[1]

@@ -479,26 +479,6 @@ def _sensor_history(model: Model, x0: np.ndarray):
 
 
 def contact_history(model: Model, traj: Trajectory) -> dict:
-    """Wheel-rail quantities of every wheelset along a trajectory (evaluated at the output times)."""
-    out = {}
-    for name, el in model.elements.items():
-        i0 = model.index(f"{name}.x")
-        rec = {k: [] for k in ("normal_left", "normal_right", "lateral_left", "lateral_right", "vertical_left",
-                               "vertical_right", "y_over_q_left", "y_over_q_right", "angle_left", "angle_right",
-                               "rail_y_left", "rail_y_right", "xi_x_left", "xi_x_right", "xi_y_left",
-                               "xi_y_right", "spin_left", "spin_right", "force_y")}
-        for k in range(traj.t.size):
-            st = el.observe(traj.t[k], traj.q[k], traj.v[k], i0)
-            for j, side in enumerate(("left", "right")):
-                rec[f"normal_{side}"].append(st.normal[j])
-                rec[f"lateral_{side}"].append(st.lateral[j])
-                rec[f"vertical_{side}"].append(st.vertical[j])
-                rec[f"y_over_q_{side}"].append(st.y_over_q[j])
-                rec[f"angle_{side}"].append(st.contact_angle[j])
-                rec[f"rail_y_{side}"].append(st.rail_contact_y[j])
-                rec[f"xi_x_{side}"].append(st.creepage[j][0])
-                rec[f"xi_y_{side}"].append(st.creepage[j][1])
-                rec[f"spin_{side}"].append(st.creepage[j][2])
-            rec["force_y"].append(st.force[1])
-        out[name] = {k: np.asarray(v) for k, v in rec.items()}
-    return out
+    """Wheel-rail quantities of every wheelset along a trajectory (evaluated at the output times; see
+    :meth:`~railmbs.engine.wheelrail.WheelRailElement.history`)."""
+    return {name: el.history(traj.t, traj.q, traj.v, model.index(f"{name}.x")) for name, el in model.elements.items()}

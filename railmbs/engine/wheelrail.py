@@ -426,6 +426,47 @@ class WheelRailElement:
         self.out_of_table = flag
         return st
 
+    def history(self, t: np.ndarray, q: np.ndarray, v: np.ndarray, i0: int) -> dict:
+        """Contact quantities along a trajectory in one compiled call: ``t`` (s) output times, ``q``,
+        ``v`` rows of all coordinates and velocities, ``i0`` the index of the wheelset's x coordinate.
+        Returns arrays per output time: per wheel (``_left``, ``_right``) normal, lateral and vertical
+        force in the local track axes (N, summed over its points), Y/Q (see :class:`ContactState`),
+        contact angle (rad), rail contact position (m) and creepages (-, -, 1/m) of the most loaded point
+        (NaN angle and position, zero creepages without contact), and ``force_y`` (N, vehicle frame).
+        The out-of-table flag of the running simulation is left as it was."""
+        cols = list(range(i0, i0 + 6))
+        cols += [self.spin_index + k for k in range(self.spin_dofs)]
+        cols += [self.track_index + k for k in range(self.track_dofs)]
+        Q, Qt = np.ascontiguousarray(q[:, cols]), np.ascontiguousarray(v[:, cols])
+        T = t.size
+        V = np.array([self.speed(tt) for tt in t], dtype=float)
+        g, dg = np.zeros((T, len(COLUMNS))), np.zeros((T, len(COLUMNS)))
+        if self.track is not None:
+            for k in range(T):
+                g[k], dg[k] = self.track_sample(float(t[k]))
+        tot, det, npts, _ = wk.history(self._kernel_params, self._kernel_coef, V, self._Iy, self.spin_dofs,
+                                       self.track_dofs, Q, Qt, g, dg)
+        used = np.arange(wk.MAX_POINTS)[None, :] < npts[:, None]
+        out = {"force_y": tot[:, 1]}
+        for w, side, sign in ((0, "left", -1.0), (1, "right", 1.0)):
+            mine = used & (det[:, :, wk.D_WHEEL] == w)
+            N = np.where(mine, det[:, :, wk.D_N], 0.0)
+            out[f"normal_{side}"] = N.sum(axis=1)
+            out[f"lateral_{side}"] = np.where(mine, det[:, :, wk.D_LAT], 0.0).sum(axis=1)
+            vert = np.where(mine, det[:, :, wk.D_VERT], 0.0).sum(axis=1)
+            out[f"vertical_{side}"] = vert
+            lat = out[f"lateral_{side}"]
+            out[f"y_over_q_{side}"] = np.where(vert > 1.0, sign * lat / np.where(vert > 1.0, vert, 1.0), 0.0)
+            # the most loaded point of the wheel (the first of equal ones, as evaluate)
+            best = np.argmax(np.where(mine, N, -np.inf), axis=1)
+            any_point = mine.any(axis=1)
+            rows = det[np.arange(T), best]
+            out[f"angle_{side}"] = np.where(any_point, rows[:, wk.D_DELTA], np.nan)
+            out[f"rail_y_{side}"] = np.where(any_point, rows[:, wk.D_RAIL_Y], np.nan)
+            for key, c in (("xi_x", wk.D_XIX), ("xi_y", wk.D_XIY), ("spin", wk.D_SPIN)):
+                out[f"{key}_{side}"] = np.where(any_point, rows[:, c], 0.0)
+        return out
+
     def wheelset_state(self, q, v, i0: int):
         """(disp, rot, vel, angvel) of the wheelset relative to its (flexible) track from the full
         coordinate and velocity vectors; ``i0`` is the index of the wheelset's x coordinate."""

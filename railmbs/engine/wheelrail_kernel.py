@@ -297,6 +297,51 @@ def track_sample(rows, slopes, s0, inv_ds, n, s, g, dg):
 
 
 @njit(cache=True)
+def _node_inputs(ns, nt, q, q_t, i0):
+    """From the coordinates of one wheelset's block at ``q[i0]`` (Rxyz node, ns spin, nt track masses):
+    lateral and vertical displacement and velocity relative to the track masses, the angular velocity
+    (node rates through G plus the spin about the rolled and yawed axle) and that axle."""
+    k = i0 + 6 + ns
+    y = q[i0 + 1] - (q[k] if nt > 0 else 0.0)
+    z = q[i0 + 2] - (q[k + 1] if nt > 1 else 0.0)
+    vy = q_t[i0 + 1] - (q_t[k] if nt > 0 else 0.0)
+    vz = q_t[i0 + 2] - (q_t[k + 1] if nt > 1 else 0.0)
+    sa, ca, sb, cb = math.sin(q[i0 + 3]), math.cos(q[i0 + 3]), math.sin(q[i0 + 4]), math.cos(q[i0 + 4])
+    w0 = q_t[i0 + 3] + sb * q_t[i0 + 5]
+    w1 = ca * q_t[i0 + 4] - sa * cb * q_t[i0 + 5]
+    w2 = sa * q_t[i0 + 4] + ca * cb * q_t[i0 + 5]
+    a0 = a1 = a2 = 0.0
+    if ns > 0:
+        a0, a1, a2 = -math.sin(q[i0 + 5]) * ca, math.cos(q[i0 + 5]) * ca, sa
+        w0 += q_t[i0 + 6] * a0
+        w1 += q_t[i0 + 6] * a1
+        w2 += q_t[i0 + 6] * a2
+    return y, z, vy, vz, w0, w1, w2, a0, a1, a2
+
+
+@njit(cache=True)
+def history(p, coef, V, Iy, ns, nt, Q, Qt, g, dg):
+    """Contact details of one wheelset along a trajectory: rows k of ``Q``, ``Qt`` are its block's
+    coordinates and velocities at output k, ``V[k]`` the speed (m/s), ``g[k]``, ``dg[k]`` the track
+    under it. Returns (totals (T, 6): force N and moment N m in the vehicle frame; detail (T,
+    MAX_POINTS, N_DETAIL); points per output (T); out_of_table per output (T))."""
+    T = Q.shape[0]
+    tot = np.zeros((T, 6))
+    det = np.zeros((T, MAX_POINTS, N_DETAIL))
+    npts = np.zeros(T, np.int64)
+    oot = np.zeros(T, np.bool_)
+    for k in range(T):
+        q, q_t = Q[k], Qt[k]
+        y, z, vy, vz, w0, w1, w2, _, _, _ = _node_inputs(ns, nt, q, q_t, 0)
+        F0, F1, F2, M0, M1, M2, out, n = vehicle_forces(p, coef, V[k], Iy, q[0], y, z, q[3], q[5], q_t[0], vy, vz,
+                                                        w0, w1, w2, g[k], dg[k], det[k])
+        tot[k, 0], tot[k, 1], tot[k, 2], tot[k, 3], tot[k, 4], tot[k, 5] = F0, F1, F2, M0, M1, M2
+        oot[k] = out > 0.5
+        npts[k] = n
+    return tot, det, npts, oot
+
+
+@njit(cache=True)
 def _generalised_into(p, coef, V, Iy, mask, ns, nt, q, q_t, i0, out, g, dg, detail):
     """Generalised forces of the wheelset whose coordinates start at ``q[i0]`` (node (6), spin (ns),
     track masses (nt)), written into ``out[i0:i0 + 6 + ns + nt]``, with the track under it ``g`` and
@@ -304,23 +349,11 @@ def _generalised_into(p, coef, V, Iy, mask, ns, nt, q, q_t, i0, out, g, dg, deta
     straight track; see :func:`vehicle_forces`), mapped onto the node's Rxyz coordinates, the spin
     and the track masses. ``detail``: see :func:`contact_forces`. Returns out_of_table."""
     k = i0 + 6 + ns
-    y = q[i0 + 1] - (q[k] if nt > 0 else 0.0)
-    z = q[i0 + 2] - (q[k + 1] if nt > 1 else 0.0)
-    vy = q_t[i0 + 1] - (q_t[k] if nt > 0 else 0.0)
-    vz = q_t[i0 + 2] - (q_t[k + 1] if nt > 1 else 0.0)
+    y, z, vy, vz, w0, w1, w2, a0, a1, a2 = _node_inputs(ns, nt, q, q_t, i0)
     sa, ca, sb, cb = math.sin(q[i0 + 3]), math.cos(q[i0 + 3]), math.sin(q[i0 + 4]), math.cos(q[i0 + 4])
     g00, g01, g02 = 1.0, 0.0, sb
     g10, g11, g12 = 0.0, ca, -sa * cb
     g20, g21, g22 = 0.0, sa, ca * cb
-    w0 = g00 * q_t[i0 + 3] + g01 * q_t[i0 + 4] + g02 * q_t[i0 + 5]
-    w1 = g10 * q_t[i0 + 3] + g11 * q_t[i0 + 4] + g12 * q_t[i0 + 5]
-    w2 = g20 * q_t[i0 + 3] + g21 * q_t[i0 + 4] + g22 * q_t[i0 + 5]
-    a0 = a1 = a2 = 0.0
-    if ns > 0:
-        a0, a1, a2 = -math.sin(q[i0 + 5]) * ca, math.cos(q[i0 + 5]) * ca, sa
-        w0 += q_t[i0 + 6] * a0
-        w1 += q_t[i0 + 6] * a1
-        w2 += q_t[i0 + 6] * a2
     F0, F1, F2, M0, M1, M2, oot, _ = vehicle_forces(p, coef, V, Iy, q[i0], y, z, q[i0 + 3], q[i0 + 5], q_t[i0], vy,
                                                     vz, w0, w1, w2, g, dg, detail)
     out[i0], out[i0 + 1], out[i0 + 2] = F0 * mask[0], F1 * mask[1], F2 * mask[2]
