@@ -192,3 +192,37 @@ def test_auto_step_search_gives_the_fixed_step_v_n(cooperrider):
     assert auto.run["step_choice"]["step_s"] > 2.5e-4
     assert "implicit step" in auto.message
     assert abs(auto.v_nonlinear - fixed.v_nonlinear) <= 0.25
+
+
+def test_wheelsets_with_different_tables_are_evaluated_one_by_one(cooperrider):
+    """A group whose wheelsets have differently laid-out tables cannot share one compiled loop: it
+    calls each element and forms the block Jacobian by forward differences; forces equal the
+    elements', the Jacobian equals central differences of the forces."""
+    from railmbs.engine.wheelrail_group import WheelRailGroup
+
+    a = assemble(cooperrider.truck(), V).info["wheel_rail"].elements[0]
+    b = assemble(cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=2e-5),
+                 V).info["wheel_rail"].elements[0]
+    assert a._kernel_coef.shape != b._kernel_coef.shape
+    g = WheelRailGroup([a, b], [0, 7])
+    assert not g.compiled
+    rng = np.random.default_rng(6)
+    q, v = np.zeros(14), np.zeros(14)
+    for s, el in ((0, a), (7, b)):
+        q[s + 2] = el.rigid_contact(0.0)[0] - 5e-5
+        q[s + 1] = rng.uniform(-3e-3, 3e-3)
+        v[s + 1], v[s + 5] = rng.normal(0, 0.05, 2)
+    f = np.array(g.force(None, 0.0, 0, q, v))
+    np.testing.assert_array_equal(f[:7], a.generic_user_function(None, 0.0, 0, q[:7], v[:7]))
+    np.testing.assert_array_equal(f[7:], b.generic_user_function(None, 0.0, 0, q[7:], v[7:]))
+    assert np.max(np.abs(f)) > 1e4
+    jac = g.jacobian(None, 0.0, 0, q, v, 1.0, 0.0)
+    num = np.zeros_like(jac)
+    for c in range(14):
+        h = 1e-7 * max(abs(q[c]), 1e-2)
+        qp, qm = q.copy(), q.copy()
+        qp[c] += h
+        qm[c] -= h
+        num[:, c] = -(np.array(g.force(None, 0.0, 0, qp, v)) - np.array(g.force(None, 0.0, 0, qm, v))) / (2 * h)
+    assert np.max(np.abs(jac - num)) < 1e-3 * np.max(np.abs(num))
+    assert np.all(jac[:7, 7:] == 0.0)
