@@ -229,9 +229,9 @@ def assemble(vehicle: VehicleSpec, speed: float = 10.0, find_equilibrium: bool =
             raise ValueError(f"{vehicle.name}: a vertical track mass needs the wheelsets' z free; held in {stiff}")
     track_nodes, blocks = [], []
     for ws in vehicle.wheelsets:
-        el = WheelRailElement(ws, vehicle.contact, vehicle.creep, vehicle.normal, vehicle.static_wheel_load, prog)
+        el = WheelRailElement(ws, vehicle.contact, vehicle.creep, vehicle.normal, vehicle.static_wheel_load, prog,
+                              gravity=vehicle.gravity)
         el.free_mask = tuple(0.0 if node_coordinate(ws.name, c) in held else 1.0 for c in COORDINATES)
-        el.gravity = vehicle.gravity
         if curved or irregular:
             el.track = sampler(ws.position[0])
         elements[ws.name] = el

@@ -6,7 +6,7 @@ is inertial; on a route it rotates at Omega = (V phi'(s), 0, V kappa(s)) and its
 by V^2 kappa towards the curve centre. The suspensions keep working between bodies in this one frame,
 unchanged; the route enters in two places:
 
-* inertial loads on every body (:func:`frame_loads`): gravity resolved in the canted frame,
+* inertial loads on every body (:class:`FrameLoads`): gravity resolved in the canted frame,
   centrifugal force -m V^2 kappa (in the track plane and normal to it), the lateral force
   -m Omega_z' x_b of the frame's yaw acceleration at the body's longitudinal position x_b, and the
   torque -I_z Omega_z' (Omega_z' = V' kappa + V^2 kappa'). Neglected: centripetal terms
@@ -166,27 +166,3 @@ class FrameLoads:
     def jacobian(self, mbs, t: float, itemNumber: int, q, q_t, fODE2: float, fODE2_t: float) -> np.ndarray:
         """Exudyn ``jacobianUserFunction``: zero (loads, as before)."""
         return self._jac
-
-
-def frame_loads(sampler: TrackSampler, speed, mass: float, inertia_z: float, gravity: float):
-    """Load user functions (force, torque) of the moving frame on a body of ``mass`` (kg) and yaw
-    inertia ``inertia_z`` (kg m^2) at the sampler's offset; ``speed`` is the run's SpeedProgram."""
-    x_b = sampler.offset
-
-    def state(t):
-        V = speed(t)
-        vals, d = sampler(speed.distance(t))
-        kap, phi = vals[KAPPA_REF], vals[PHI_REF]
-        wz_dot = speed.acceleration(t) * kap + V * V * vals[DKAPPA_REF]
-        return V, kap, phi, wz_dot
-
-    def force(mbs, t, load):
-        V, kap, phi, wz_dot = state(t)
-        c, s = math.cos(phi), math.sin(phi)
-        ac = V * V * kap
-        return [0.0, mass * (-ac * c - gravity * s - wz_dot * x_b), mass * (ac * s - gravity * c)]
-
-    def torque(mbs, t, load):
-        return [0.0, 0.0, -inertia_z * state(t)[3]]
-
-    return force, torque

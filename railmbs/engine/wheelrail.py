@@ -203,12 +203,35 @@ class ContactState:
     @property
     def y_over_q(self) -> tuple[float, float]:
         """Lateral over vertical wheel force, positive when the rail pushes the wheel towards the
-        track centre (flange side): -Y/Q on the left wheel, +Y/Q on the right."""
-        out = []
-        for k, s in enumerate((-1.0, 1.0)):
-            q = self.vertical[k]
-            out.append(s * self.lateral[k] / q if q > 1.0 else 0.0)
-        return tuple(out)
+        track centre (flange side): -Y/Q on the left wheel, +Y/Q on the right (:func:`y_over_q`)."""
+        return tuple(float(y_over_q(self.lateral[k], self.vertical[k], s)) for k, s in enumerate(WHEEL_SIGNS))
+
+
+WHEEL_SIGNS = (-1.0, 1.0)  # left, right: the sign that makes Y/Q positive towards the flange
+
+
+def y_over_q(lateral, vertical, sign: float):
+    """sign * Y / Q of a wheel (0 where Q <= 1 N); floats or arrays (N)."""
+    loaded = np.asarray(vertical) > 1.0
+    return np.where(loaded, sign * np.asarray(lateral) / np.where(loaded, vertical, 1.0), 0.0)
+
+
+def wheel_summary(det: np.ndarray, npts: np.ndarray) -> list[dict]:
+    """Per wheel (left, right) from kernel detail rows ``det`` (T, points, N_DETAIL) with ``npts``
+    (T) rows used: normal, lateral and vertical force summed over its points (N), and ``best``, the
+    detail row of its most loaded point (the first of equal ones), with ``any`` False where the wheel
+    has no point."""
+    T = det.shape[0]
+    used = np.arange(det.shape[1])[None, :] < np.asarray(npts)[:, None]
+    out = []
+    for w in range(2):
+        mine = used & (det[:, :, wk.D_WHEEL] == w)
+        N = np.where(mine, det[:, :, wk.D_N], 0.0)
+        best = np.argmax(np.where(mine, N, -np.inf), axis=1)
+        out.append({"normal": N.sum(axis=1), "lateral": np.where(mine, det[:, :, wk.D_LAT], 0.0).sum(axis=1),
+                    "vertical": np.where(mine, det[:, :, wk.D_VERT], 0.0).sum(axis=1),
+                    "best": det[np.arange(T), best], "any": mine.any(axis=1)})
+    return out
 
 
 @dataclass(eq=False)
@@ -322,23 +345,21 @@ class WheelRailElement:
         F, M, detail, g = self._evaluate(t, disp, rot, vel, angvel, record)
         if not record:
             return F, M
-        V = self.speed(t)
-        normals, lat, vert = [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]
-        best = [None, None]
-        for d in detail:
-            w, N = int(d[wk.D_WHEEL]), float(d[wk.D_N])
-            normals[w] += N
-            lat[w] += float(d[wk.D_LAT])
-            vert[w] += float(d[wk.D_VERT])
-            if best[w] is None or N > best[w][0]:
-                best[w] = (N, float(d[wk.D_DELTA]), (float(d[wk.D_XIX]), float(d[wk.D_XIY]), float(d[wk.D_SPIN])),
-                           (float(d[wk.D_FX]), float(d[wk.D_FY]), float(d[wk.D_MZ])), float(d[wk.D_RAIL_Y]))
+        wheels = wheel_summary(detail[None], np.array([detail.shape[0]]))
+        best = []
+        for w in wheels:
+            r = w["best"][0]
+            if w["any"][0]:
+                best.append((float(r[wk.D_DELTA]), (float(r[wk.D_XIX]), float(r[wk.D_XIY]), float(r[wk.D_SPIN])),
+                             (float(r[wk.D_FX]), float(r[wk.D_FY]), float(r[wk.D_MZ])), float(r[wk.D_RAIL_Y])))
+            else:
+                best.append((float("nan"), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), float("nan")))
         cps, sps = math.cos(g[PSI]), math.sin(g[PSI])
         y = cps * (disp[1] - g[Y]) - sps * disp[0]  # in the local track axes
-        empty = (0.0, float("nan"), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), float("nan"))
-        b = [bb if bb is not None else empty for bb in best]
-        return ContactState(t, V, y, tuple(normals), (b[0][2], b[1][2]), (b[0][3], b[1][3]), tuple(lat), tuple(vert),
-                            (b[0][1], b[1][1]), (b[0][4], b[1][4]), tuple(F), tuple(M), self.out_of_table)
+        pair = [tuple(float(w[k][0]) for w in wheels) for k in ("normal", "lateral", "vertical")]
+        return ContactState(t, self.speed(t), y, pair[0], (best[0][1], best[1][1]), (best[0][2], best[1][2]),
+                            pair[1], pair[2], (best[0][0], best[1][0]), (best[0][3], best[1][3]), tuple(F),
+                            tuple(M), self.out_of_table)
 
     def _evaluate(self, t: float, disp, rot, vel, angvel, record: bool):
         """(F, M lists in the vehicle frame, detail rows of the active points, track sample)."""
@@ -446,21 +467,12 @@ class WheelRailElement:
                 g[k], dg[k] = self.track_sample(float(t[k]))
         tot, det, npts, _ = wk.history(self._kernel_params, self._kernel_coef, V, self._Iy, self.spin_dofs,
                                        self.track_dofs, Q, Qt, g, dg)
-        used = np.arange(wk.MAX_POINTS)[None, :] < npts[:, None]
         out = {"force_y": tot[:, 1]}
-        for w, side, sign in ((0, "left", -1.0), (1, "right", 1.0)):
-            mine = used & (det[:, :, wk.D_WHEEL] == w)
-            N = np.where(mine, det[:, :, wk.D_N], 0.0)
-            out[f"normal_{side}"] = N.sum(axis=1)
-            out[f"lateral_{side}"] = np.where(mine, det[:, :, wk.D_LAT], 0.0).sum(axis=1)
-            vert = np.where(mine, det[:, :, wk.D_VERT], 0.0).sum(axis=1)
-            out[f"vertical_{side}"] = vert
-            lat = out[f"lateral_{side}"]
-            out[f"y_over_q_{side}"] = np.where(vert > 1.0, sign * lat / np.where(vert > 1.0, vert, 1.0), 0.0)
-            # the most loaded point of the wheel (the first of equal ones, as evaluate)
-            best = np.argmax(np.where(mine, N, -np.inf), axis=1)
-            any_point = mine.any(axis=1)
-            rows = det[np.arange(T), best]
+        for w, side, sign in zip(wheel_summary(det, npts), SIDES, WHEEL_SIGNS, strict=True):
+            for key in ("normal", "lateral", "vertical"):
+                out[f"{key}_{side}"] = w[key]
+            out[f"y_over_q_{side}"] = y_over_q(w["lateral"], w["vertical"], sign)
+            rows, any_point = w["best"], w["any"]
             out[f"angle_{side}"] = np.where(any_point, rows[:, wk.D_DELTA], np.nan)
             out[f"rail_y_{side}"] = np.where(any_point, rows[:, wk.D_RAIL_Y], np.nan)
             for key, c in (("xi_x", wk.D_XIX), ("xi_y", wk.D_XIY), ("spin", wk.D_SPIN)):

@@ -54,7 +54,6 @@ class WheelRailGroup:
         self._compiled = len({c.shape for c in coefs}) == 1
         if self._compiled:
             self._P = np.ascontiguousarray(np.stack(kernels))
-            self._P[:, wk.P_GRAVITY] = [el.gravity for el in elements]
             same = all(c is coefs[0] or np.array_equal(c, coefs[0]) for c in coefs)
             # one copy of the table when all wheelsets share it (the usual case): a broadcast view
             self._coef = (np.broadcast_to(coefs[0], (len(coefs),) + coefs[0].shape) if same else np.stack(coefs))
@@ -94,9 +93,9 @@ class WheelRailGroup:
                     if oot >> j & 1:
                         el.out_of_table = True
             return self._out
-        return self._python_forces(t, np.asarray(q, dtype=float).tolist(), np.asarray(q_t, dtype=float).tolist())
+        return self._python_forces(t, np.asarray(q, dtype=float), np.asarray(q_t, dtype=float))
 
-    def _python_forces(self, t: float, q: list, q_t: list) -> np.ndarray:
+    def _python_forces(self, t: float, q: np.ndarray, q_t: np.ndarray) -> np.ndarray:
         out = self._out
         for el, s, d in zip(self.elements, self.starts, self.dims, strict=True):
             out[s:s + d] = el.generic_user_function(None, t, 0, q[s:s + d], q_t[s:s + d])
@@ -113,8 +112,7 @@ class WheelRailGroup:
             sp = self._speed
             jac = wk.group_jacobian(self._P, self._coef, sp(t), sp.distance(t), self._Iy, self._masks, self._ns,
                                     self._nt, self.starts, self._tracks, self._ext(t), q, q_t, float(fODE2),
-                                    float(fODE2_t),
-                                    REL_EPS_COMPILED)
+                                    float(fODE2_t), REL_EPS_COMPILED)
             for el, f in zip(self.elements, flags, strict=True):
                 el.out_of_table = f
             return jac
@@ -124,8 +122,8 @@ class WheelRailGroup:
         jac = np.zeros((self.dim, self.dim))
         flags = [el.out_of_table for el in self.elements]
         for el, s, d in zip(self.elements, self.starts, self.dims, strict=True):
-            qb, vb = q[s:s + d].tolist(), q_t[s:s + d].tolist()
-            f0 = np.asarray(el.generic_user_function(None, t, 0, qb, vb), dtype=float)
+            qb, vb = q[s:s + d].copy(), q_t[s:s + d].copy()
+            f0 = el.generic_user_function(None, t, 0, qb, vb)
             for fac, x in ((f_q, qb), (f_v, vb)):
                 if fac == 0.0:
                     continue
@@ -133,7 +131,7 @@ class WheelRailGroup:
                     x0 = x[c]
                     h = REL_EPS_PYTHON * max(abs(x0), MIN_COORDINATE)
                     x[c] = x0 + h
-                    f1 = np.asarray(el.generic_user_function(None, t, 0, qb, vb), dtype=float)
+                    f1 = el.generic_user_function(None, t, 0, qb, vb)
                     x[c] = x0
                     jac[s:s + d, s + c] -= fac * (f1 - f0) / h
         for el, f in zip(self.elements, flags, strict=True):
