@@ -54,8 +54,9 @@ PUBLISHED_SHAPE = {
     "2-axle freight car, averaged, unladen (five objects)": "falls with R",
     "4-axle MKIII passenger car (five objects)": "maximum near R = 2000 m",
 }
-#: options of every search: continuation from 1.05 times the linear speed, 4 s runs, 0.25 m/s
-OPTIONS = {"t_run": 4.0, "resolution": 0.25, "v_min": 10.0, "v_max": 160.0, "solver": "implicit"}
+#: options of every search: continuation from 1.05 times the linear speed, 4 s runs, 0.25 m/s, the implicit
+#: step chosen per point at its start speed (the largest of 2, 1, 0.5 ms within 0.5 % of 0.25 ms)
+OPTIONS = {"t_run": 4.0, "resolution": 0.25, "v_min": 10.0, "v_max": 160.0, "solver": "implicit", "step": "auto"}
 PUBLISHED = Path(__file__).parents[1] / "tests" / "data" / "reference_vn" / "published.csv"
 FLAT = 1.0  # m/s: a curve whose v_n varies less than this is "flat"
 
