@@ -169,8 +169,10 @@ def critical(
     step: str | None = typer.Option(None, help="step (s): DOPRI5's cap (0.01) or the implicit step (2.5e-4); "
                                     "'auto' (implicit): the largest of 2, 1, 0.5 ms that keeps the hunting "
                                     "envelope and frequency within 0.5 % of 0.25 ms at the start speed"),
-    workers: int = typer.Option(1, "--workers", help="orbit: processes for the monodromy matrix's runs (each "
-                                "assembles its own copy of the model; 2 on a 2-core machine)"),
+    workers: int = typer.Option(1, "--workers", help="processes for the runs of the search that do not depend on "
+                                "each other: orbit, the monodromy matrix's columns; sweep, its start states; "
+                                "continuation, sweep and ramping, several bisection speeds per round (each "
+                                "process assembles its own copy of the model; 2 on a 2-core machine)"),
     orbit_step: float = typer.Option(2.5e-4, "--orbit-step", help="orbit: integration step of the shooting "
                                      "runs (s; fixed-step RK44)"),
     seed_speeds: str | None = typer.Option(None, "--seed-speeds", help="orbit: comma-separated speeds (m/s) of "

@@ -1,4 +1,10 @@
-"""Flow-map runs of one model in worker processes.
+"""Runs of one model in worker processes.
+
+:class:`ModelPool` maps a function of (model, task) over tasks on any executor of
+:mod:`railmbs.parallel` (joblib processes, dask workers): each worker assembles the model once from
+its vehicle spec, route and assembly speed and keeps it for later tasks of the same model (a few
+models per worker process, the most recent ones). The run-based critical-speed searches run their
+sweep start states and bisection candidates through it.
 
 The orbit method's monodromy matrix is 2 n + 4 independent one-period runs from perturbed states
 (n = 28 on the Cooperrider truck); a :class:`FlowPool` runs them on several processes. Each worker
@@ -10,15 +16,86 @@ tests/test_orbits.py). Workers are started with ``spawn`` (no fork of a process 
 
 from __future__ import annotations
 
+import hashlib
 import multiprocessing
 import pickle
+from collections import OrderedDict
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
 
 import numpy as np
 
 from .model import Model
 
 _WORKER_MODEL: Model | None = None
+_MODELS: OrderedDict[str, Model] = OrderedDict()  # a worker's assembled models, by payload hash
+MODELS_KEPT = 2  # models a worker process keeps (each holds an Exudyn system)
+
+
+def model_payload(model: Model) -> bytes:
+    """What a worker needs to assemble its own copy of ``model``: vehicle spec, route and assembly
+    speed, pickled (an Exudyn system cannot be)."""
+    return pickle.dumps((model.vehicle, model.route, float(model.speed.v0)))
+
+
+def worker_model(payload: bytes) -> Model:
+    """The model of ``payload`` (see :func:`model_payload`), assembled in this process on first use
+    and kept for later calls."""
+    from .model import assemble
+
+    key = hashlib.sha1(payload).hexdigest()
+    if key in _MODELS:
+        _MODELS.move_to_end(key)
+        return _MODELS[key]
+    vehicle, route, speed = pickle.loads(payload)
+    _MODELS[key] = assemble(vehicle, speed, route=route)
+    while len(_MODELS) > MODELS_KEPT:
+        _MODELS.popitem(last=False)
+    return _MODELS[key]
+
+
+@dataclass(frozen=True)
+class ModelTask:
+    """``fn(model, *args)`` on the worker's copy of the model of ``payload`` (picklable; ``fn`` must
+    be a module-level function)."""
+
+    payload: bytes
+    fn: Callable
+
+    def __call__(self, args: tuple):
+        return self.fn(worker_model(self.payload), *args)
+
+
+class ModelPool:
+    """An executor of :mod:`railmbs.parallel` (``executor``, ``workers``, ``scheduler`` as in
+    :func:`~railmbs.parallel.open_executor`) whose tasks run on worker copies of ``model``. The
+    workers' results are those of the parent's model for the same inputs (same assembly; tested
+    bit for bit). Close it (or use it as a context manager)."""
+
+    def __init__(self, model: Model, executor="local", workers: int = 2, scheduler: str | None = None):
+        from ..parallel import open_executor
+
+        self.payload = model_payload(model)
+        self.executor = open_executor(executor, workers, scheduler)
+
+    @property
+    def slots(self) -> int:
+        """Tasks that run at once."""
+        return self.executor.slots
+
+    def map(self, fn: Callable, tasks: list[tuple]) -> list:
+        """``[fn(model, *task) for task in tasks]`` on the workers' models, in order."""
+        return self.executor.map(ModelTask(self.payload, fn), tasks)
+
+    def close(self) -> None:
+        self.executor.close()
+
+    def __enter__(self) -> ModelPool:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
 
 def _start_worker(payload: bytes) -> None:
@@ -44,7 +121,7 @@ class FlowPool:
     def __init__(self, model: Model, workers: int):
         if not (isinstance(workers, int) and workers >= 2):
             raise ValueError(f"a flow pool needs workers >= 2 processes, got {workers!r}")
-        payload = pickle.dumps((model.vehicle, model.route, float(model.speed.v0)))
+        payload = model_payload(model)
         self.workers = workers
         self._pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
                                          initializer=_start_worker, initargs=(payload,))

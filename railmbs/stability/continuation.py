@@ -1,7 +1,9 @@
 """Continuation: a series of runs at decreasing speeds, each starting from the final state of the
 last; once the hunting dies out, bisection between the last hunting and the first decayed speed
 (always restarting from the hunting state) down to ``resolution``. A start run that derails is
-repeated up to :data:`START_RETRIES` speed steps lower (the message says so)."""
+repeated up to :data:`START_RETRIES` speed steps lower (the message says so). With a pool of
+workers the bisection tries several speeds per round, all from the lowest hunting state so far.
+The descent itself is sequential (each run starts where the last ended)."""
 
 from __future__ import annotations
 
@@ -39,6 +41,15 @@ def _continuation(r: _Runner, v_start: float) -> None:
             latest[0] = xx  # restart from the lowest hunting state found
         return st
 
-    _bisect(r, v, v_hi, hunts, "stable hunting")
+    def hunts_many(speeds):
+        # every speed of a round from the same (lowest hunting) state; the next round from the
+        # lowest that hunts now
+        done = r.run_many([(vv, latest[0]) for vv in speeds], "bisection")
+        hunting = [xx for st, _, xx in done if st == "hunting"]
+        if hunting:
+            latest[0] = hunting[0]
+        return [st for st, _, _ in done]
+
+    _bisect(r, v, v_hi, hunts, "stable hunting", hunts_many=hunts_many)
 
 

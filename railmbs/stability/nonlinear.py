@@ -46,7 +46,8 @@ __all__ = ["METHODS", "CriticalSpeedOptions", "CriticalSpeedResult", "RampRun", 
 def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start: float | None = None,
                              v_linear: float | None = None, options: CriticalSpeedOptions | None = None,
                              observe: str | None = None, progress=None,
-                             orbit: OrbitOptions | None = None) -> CriticalSpeedResult:
+                             orbit: OrbitOptions | None = None, workers: int = 1, executor="local",
+                             scheduler: str | None = None) -> CriticalSpeedResult:
     """The nonlinear critical speed of ``model`` (see the module docstring for the methods).
 
     ``v_start`` (m/s) must lie where the vehicle hunts, e.g. above the linear critical speed
@@ -60,6 +61,12 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
     [``v_min``, 1.3 ``v_start``], and branch switching at the Hopf point ``v_linear`` when given.
     The result's ``branches`` hold every branch found
     (:class:`~railmbs.stability.orbit.Branch`).
+
+    ``workers``, ``executor``, ``scheduler`` (as in :func:`railmbs.parallel.open_executor`; the
+    run-based methods): runs that do not depend on each other go to worker processes, each with its
+    own copy of the model (:class:`~railmbs.engine.pool.ModelPool`): a sweep's start states, and
+    bisection rounds of several speeds at once (continuation, sweep, ramping holds). The orbit
+    method takes its workers from ``orbit.shooting.workers`` (the monodromy matrix's columns).
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
@@ -89,7 +96,13 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
                                   "errors": {f"{h:g}": list(e) for h, e in choice.errors.items()}}
         opt = replace(opt, step=choice.step)
         res.run["options"] = asdict(opt)
-    runner = _Runner(model, obs, opt, res, progress)
+    pool = None
+    if method != "orbit" and (workers > 1 or executor not in ("local", "serial")):
+        from ..engine.pool import ModelPool
+
+        pool = ModelPool(model, executor, workers, scheduler)
+        res.run["workers"] = {"executor": pool.executor.kind, "slots": pool.slots}
+    runner = _Runner(model, obs, opt, res, progress, pool)
     res.run["simulated_s"] = 0.0
     wall = time.perf_counter()
     try:
@@ -103,6 +116,9 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
             _orbit(runner, v_start, orbit)
     except Exception as exc:  # noqa: BLE001 - keep what was computed, report the failure
         res.status, res.message = "failed", f"{type(exc).__name__}: {exc}"
+    finally:
+        if pool is not None:
+            pool.close()
     if res.run.get("derailed_starts"):
         res.message += ("; the start run derailed at " + ", ".join(f"{v:.2f}" for v in res.run["derailed_starts"])
                         + " m/s and was repeated lower")

@@ -138,10 +138,17 @@ def _ramp_holds(r: _Runner, v_start: float, ramp: RampRun) -> None:
     ramp's collapse in steps of ``speed_step`` to the first sustained run, then bisection."""
     speeds = np.asarray(ramp.speeds)
 
-    def hunts(v):
+    def state_at(v):
         # the ramp's state at the lowest recorded speed not below v
-        i = int(np.flatnonzero(speeds >= v - 1e-9)[-1])
-        return r.run(v, ramp.states[i], f"hold on the {ramp.rate} m/s^2 ramp")[0]
+        return ramp.states[int(np.flatnonzero(speeds >= v - 1e-9)[-1])]
+
+    tag = f"hold on the {ramp.rate} m/s^2 ramp"
+
+    def hunts(v):
+        return r.run(v, state_at(v), tag)[0]
+
+    def hunts_many(vs):
+        return [st for st, _, _ in r.run_many([(v, state_at(v)) for v in vs], tag)]
 
     v_lo = ramp.v_died
     v = max(ramp.v_collapse, v_lo + r.opt.resolution)
@@ -154,7 +161,7 @@ def _ramp_holds(r: _Runner, v_start: float, ramp: RampRun) -> None:
             break
         v_lo, v = v, v + r.opt.speed_step
     _bisect(r, v_lo, min(v, v_start), hunts,
-            f"runs at constant speed from the {ramp.rate} m/s^2 ramp's states sustain hunting")
+            f"runs at constant speed from the {ramp.rate} m/s^2 ramp's states sustain hunting", hunts_many=hunts_many)
 
 
 def extrapolate_ramp(found: list[tuple[float, float]]) -> tuple[float, float, float]:

@@ -240,9 +240,39 @@ def disturbed_everywhere(model: Model, amplitude: float) -> np.ndarray:
 
 class _Runner:
     def __init__(self, model: Model, observe: str, opt: CriticalSpeedOptions, result: CriticalSpeedResult,
-                 progress=None):
+                 progress=None, pool=None):
         self.model, self.observe, self.opt, self.res, self.progress = model, observe, opt, result, progress
         self.started = None  # speed (m/s) at which _start_hunting's run started
+        self.pool = pool  # a railmbs.engine.pool.ModelPool for run_many, or None
+
+    @property
+    def slots(self) -> int:
+        """Runs that :meth:`run_many` does at once."""
+        return 1 if self.pool is None else self.pool.slots
+
+    def run_many(self, tasks: list[tuple[float, np.ndarray]], tag: str = "") -> list[tuple[str, float, np.ndarray]]:
+        """(state, amplitude, final state) of :meth:`run` for each (speed m/s, start state) of
+        ``tasks``, on the pool's workers when there is a pool (each run then starts at this model's
+        current route position; the position does not advance), else one after the other. The runs
+        are recorded in the result in the order of ``tasks``."""
+        if self.pool is None:
+            return [self.run(v, x, tag)[:3] for v, x in tasks]
+        pos = self.model.position
+        done = self.pool.map(_worker_run, [(self.opt, self.observe, float(v), np.asarray(x), pos, tag)
+                                           for v, x in tasks])
+        out = []
+        for (v, _), (st, amp, x, label, simulated) in zip(tasks, done, strict=True):
+            self.res.run["simulated_s"] = self.res.run.get("simulated_s", 0.0) + simulated
+            self._record(v, amp, label, st)
+            out.append((st, amp, x))
+        return out
+
+    def _record(self, v: float, amp: float, label: str, st: str) -> None:
+        self.res.speeds.append(float(v))
+        self.res.amplitudes.append(float(amp))
+        self.res.states.append(label)
+        if self.progress is not None:
+            self.progress(v, st, amp)
 
     def run(self, v: float, state: np.ndarray, tag: str = ""):
         """Run at speed v from state, extending while the motion still grows or decays."""
@@ -272,11 +302,7 @@ class _Runner:
             st = "hunting"
         if st == "hunting" and self.opt.t_sustain > elapsed:
             st, amp, x, tr = self._sustained(v, x, amp, self.opt.t_sustain - elapsed)
-        self.res.speeds.append(float(v))
-        self.res.amplitudes.append(float(amp))
-        self.res.states.append(st + (f" ({tag})" if tag else ""))
-        if self.progress is not None:
-            self.progress(v, st, amp)
+        self._record(v, amp, st + (f" ({tag})" if tag else ""), st)
         return st, amp, x, tr
 
     def _sustained(self, v: float, x: np.ndarray, amp: float, t: float):
@@ -290,6 +316,16 @@ class _Runner:
         y = tr[self.observe]
         a_end = 0.5 * float(np.ptp(y[tr.t >= tr.t[-1] - self.opt.t_run / 4]))
         return ("hunting" if a_end >= SUSTAIN_FRACTION * amp else "collapsed"), a_end, tr.final_state, tr
+
+
+def _worker_run(model: Model, opt: CriticalSpeedOptions, observe: str, v: float, state: np.ndarray, position: float,
+                tag: str) -> tuple[str, float, np.ndarray, str, float]:
+    """One :meth:`_Runner.run` on a worker's model from route ``position`` (m): (state, amplitude,
+    final state, the run's label, simulated s)."""
+    model.speed.s0 = float(position)
+    r = _Runner(model, observe, opt, CriticalSpeedResult(float("nan"), float("nan"), "", opt.resolution))
+    st, amp, x, _ = r.run(v, state, tag)
+    return st, float(amp), x, r.res.states[-1], float(r.res.run.get("simulated_s", 0.0))
 
 
 def _start_hunting(r: _Runner, v_start: float, retries: int = 0):
@@ -318,21 +354,40 @@ def _start_hunting(r: _Runner, v_start: float, retries: int = 0):
     return x
 
 
-def _bisect(r: _Runner, v_lo: float, v_hi: float, hunts, describe: str):
+def _bisect(r: _Runner, v_lo: float, v_hi: float, hunts, describe: str, hunts_many=None, per_speed: int = 1):
     """Shrink [v_lo (no hunting), v_hi (hunting)] to the resolution; ``hunts(v)`` returns the state
-    (``hunting``, ``decayed``, ``derailed``, ``failed``) of the run(s) at v."""
+    (``hunting``, ``decayed``, ``derailed``, ``failed``) of the run(s) at v.
+
+    With a pool of ``r.slots`` workers and ``hunts_many(speeds)`` (the states at several speeds, run
+    at once), each round tries k = slots // ``per_speed`` (runs per speed) equally spaced speeds
+    inside the interval instead of its midpoint, and keeps the lowest hunting one as the new top:
+    the interval shrinks (k + 1) times per round instead of twice."""
+    k = max(1, r.slots // max(1, per_speed)) if hunts_many is not None else 1
+    skipped = []  # (speed that did not hunt, above the lowest hunting one of its round)
     while v_hi - v_lo > r.opt.resolution:
-        v = 0.5 * (v_lo + v_hi)
-        st = hunts(v)
-        if st in ("derailed", "failed"):
+        if k == 1:
+            speeds = [0.5 * (v_lo + v_hi)]
+            states = [hunts(speeds[0])]
+        else:
+            speeds = [v_lo + (i + 1) * (v_hi - v_lo) / (k + 1) for i in range(k)]
+            states = hunts_many(speeds)
+        bad = [(v, st) for v, st in zip(speeds, states, strict=True) if st in ("derailed", "failed")]
+        if bad:
+            v, st = bad[0]
             r.res.status, r.res.message = st, f"a run at {v:.2f} m/s ended {st} during bisection"
             return
-        if st == "hunting":
-            v_hi = v
+        hunting = [i for i, st in enumerate(states) if st == "hunting"]
+        if hunting:
+            j = hunting[0]
+            skipped += [speeds[i] for i in range(j + 1, len(speeds)) if states[i] != "hunting"]
+            v_lo, v_hi = (speeds[j - 1] if j > 0 else v_lo), speeds[j]
         else:
-            v_lo = v
+            v_lo = speeds[-1]
     r.res.v_nonlinear = float(v_hi)
     r.res.status = "converged"
     r.res.message = f"{describe} down to {v_hi:.2f} m/s, none at {v_lo:.2f} m/s (resolution {r.opt.resolution} m/s)"
-
-
+    if k > 1:
+        r.res.message += f"; {k} speeds per bisection round on {r.slots} workers"
+    if skipped:
+        r.res.message += ("; not hunting at " + ", ".join(f"{v:.2f}" for v in skipped) + " m/s although a lower speed "
+                          "of the same round hunted (coexisting motions near the fold)")

@@ -57,20 +57,22 @@ def critical_speeds(model: Model, method: str = "continuation", v_max: float = 1
                     options: CriticalSpeedOptions | None = None, v_start: float | None = None,
                     neutral: float = 1e-5, orbit_step: float = 2.5e-4, hopf: bool = True, seed_speeds: tuple = (),
                     workers: int = 1, progress=None,
-                    y_over_q_limit: float | None = NADAL_LIMIT) -> tuple[LinearStabilityResult, CriticalSpeedResult]:
-    """Linear critical speed by eigenvalues on [``options.v_min``, ``v_max``] (m/s; a speed every
-    5 m/s, at least 10), then v_n by ``method`` from ``v_start`` (m/s; default 1.05 times the linear
-    critical speed, at most ``v_max``; the rule is :func:`start_speed`). ``neutral`` (1/s): see
-    :func:`linear_critical_speed`; ``orbit_step`` (s),
-    ``hopf`` (switch onto the branch at the Hopf point), ``seed_speeds`` (m/s) and ``workers``: the
-    orbit method's options. Where the scan found no steady state above some speed (a curve far above
-    its balance speed) and the linear critical speed lies above it or was not found, the search
-    starts at the highest speed with a steady state. On a curve, the steady state counts only while
-    its largest wheel Y/Q stays below ``y_over_q_limit`` (-; default Nadal's 1.20, None: no limit):
-    above that the vehicle would climb the flange in steady curving, so the search starts just below
-    (the result's message says so, and a v_n not found below it is a curving limit, not stability).
-    Without a start speed (no Hopf point below
-    ``v_max`` and no ``v_start``) the nonlinear result is ``not_found`` with that reason."""
+                    y_over_q_limit: float | None = NADAL_LIMIT, executor="local",
+                    scheduler: str | None = None) -> tuple[LinearStabilityResult, CriticalSpeedResult]:
+    """Linear critical speed by eigenvalues on [``options.v_min``, ``v_max``] (m/s; a speed every 5 m/s, at least
+    10), then v_n by ``method`` from ``v_start`` (m/s; default 1.05 times the linear critical speed, at most
+    ``v_max``; the rule is :func:`start_speed`). ``neutral`` (1/s): see :func:`linear_critical_speed`;
+    ``orbit_step`` (s), ``hopf`` (switch onto the branch at the Hopf point), ``seed_speeds`` (m/s): the orbit
+    method's options. ``workers`` (processes; ``executor``, ``scheduler`` as in
+    :func:`railmbs.parallel.open_executor`): runs of the search done at once (the orbit method's monodromy
+    columns; the other methods' sweep start states and bisection candidates; see
+    :func:`~railmbs.stability.nonlinear.nonlinear_critical_speed`). Where the scan found no steady state above
+    some speed (a curve far above its balance speed) and the linear critical speed lies above it or was not
+    found, the search starts at the highest speed with a steady state. On a curve, the steady state counts only
+    while its largest wheel Y/Q stays below ``y_over_q_limit`` (-; default Nadal's 1.20, None: no limit): above
+    that the vehicle would climb the flange in steady curving, so the search starts just below (the result's
+    message says so, and a v_n not found below it is a curving limit, not stability). Without a start speed (no
+    Hopf point below ``v_max`` and no ``v_start``) the nonlinear result is ``not_found`` with that reason."""
     opt = options or CriticalSpeedOptions()
     if not v_max > opt.v_min:
         raise ValueError(f"v_max = {v_max} m/s must exceed v_min = {opt.v_min} m/s")
@@ -87,6 +89,6 @@ def critical_speeds(model: Model, method: str = "continuation", v_max: float = 1
         orbit_opt = replace(orbit_options_from(opt, v_start, v_lin if hopf and math.isfinite(v_lin) else None, v_max),
                             shooting=ShootingOptions(step=orbit_step, workers=workers), seed_speeds=tuple(seed_speeds))
     res = nonlinear_critical_speed(model, method, v_start=v_start, v_linear=v_lin, options=opt, progress=progress,
-                                   orbit=orbit_opt)
+                                   orbit=orbit_opt, workers=workers, executor=executor, scheduler=scheduler)
     res.message += note
     return lin, res

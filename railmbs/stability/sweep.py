@@ -1,7 +1,10 @@
 """Sweep over initial conditions: at each speed, runs from several initial conditions (default
 4.5 mm lateral displacement of every body); hunting if any of them sustains an oscillation
 ("first" method); ``extended`` adds smaller and larger disturbances of both signs. Refined by
-bisection."""
+bisection. With a pool of workers (``workers`` of the search) the start states of a speed run at
+once, and bisection rounds try several speeds (:func:`~railmbs.stability.runs._bisect`); a speed's
+outcome is decided as in one process (the first start state in order that hunts, derails or
+fails), so the runs that one process would have skipped change nothing."""
 
 from __future__ import annotations
 
@@ -17,7 +20,22 @@ def _sweep_states(r: _Runner) -> list[np.ndarray]:
 def _sweep(r: _Runner, v_start: float) -> None:
     states = _sweep_states(r)
 
+    def decide(outcomes):
+        for st, _, x in outcomes:
+            if st in ("derailed", "failed"):
+                return st, None
+            if st == "hunting":
+                return st, x
+        return "decayed", None
+
+    def hunts_many(speeds):
+        done = r.run_many([(v, x0) for v in speeds for x0 in states], "sweep")
+        m = len(states)
+        return [decide(done[i * m:(i + 1) * m]) for i in range(len(speeds))]
+
     def hunts_at(v):
+        if r.pool is not None:
+            return hunts_many([v])[0]
         for x0 in states:
             st, amp, x, _ = r.run(v, x0, "sweep")
             if st in ("derailed", "failed"):
@@ -47,4 +65,5 @@ def _sweep(r: _Runner, v_start: float) -> None:
             break
         v_hi = v
     _bisect(r, v, v_hi, lambda vv: hunts_at(vv)[0],
-            f"hunting from {'some' if r.opt.extended else 'the'} initial condition(s)")
+            f"hunting from {'some' if r.opt.extended else 'the'} initial condition(s)",
+            hunts_many=lambda vs: [d[0] for d in hunts_many(vs)], per_speed=len(states))

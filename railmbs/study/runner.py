@@ -1,10 +1,10 @@
 """Running a study: every point is one critical-speed search; finished points are stored at once
 (:class:`~railmbs.study.store.PointStore`) and a restarted study computes only the missing ones.
 
-Executors: ``"serial"`` (this process), ``"local"`` (joblib worker processes on this machine),
-``"dask"`` (a ``dask.distributed`` cluster: a new ``LocalCluster`` of ``workers`` processes, or the
-scheduler at ``scheduler``), or a ``dask.distributed.Client`` passed in. The worker computes the
-point and returns its row; this process stores it, so dask workers need no shared disk.
+Executors (:mod:`railmbs.parallel`): ``"serial"`` (this process), ``"local"`` (joblib worker processes
+on this machine), ``"dask"`` (a ``dask.distributed`` cluster: a new ``LocalCluster`` of ``workers``
+processes, or the scheduler at ``scheduler``), or a ``dask.distributed.Client`` passed in. The worker
+computes the point and returns its row; this process stores it, so dask workers need no shared disk.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from pathlib import Path
 import pandas as pd
 
 from .. import __version__
+from ..parallel import Executor, open_executor
 from .spec import EXTRA_OPTIONS, LINEAR, StudyPoint, StudySpec, spec_dict
 from .store import PointStore
 
@@ -96,57 +97,13 @@ class StudyResult:
     parquet: Path | None = None
 
 
-def _serial(points: list[StudyPoint]) -> Iterator[dict]:
-    for p in points:
-        yield compute_point(p)
-
-
-def _joblib(points: list[StudyPoint], workers: int) -> Iterator[dict]:
-    from joblib import Parallel, delayed
-
-    yield from Parallel(n_jobs=workers, return_as="generator_unordered")(delayed(compute_point)(p) for p in points)
-
-
-def _dask(points: list[StudyPoint], client) -> Iterator[dict]:
-    from distributed import as_completed
-
-    futures = [client.submit(compute_point, p, key=f"railmbs-point-{p.key}", pure=False) for p in points]
-    for fut in as_completed(futures):
-        try:
-            yield fut.result()
-        except Exception as exc:  # noqa: BLE001 - e.g. a worker lost: the point is a failed row
-            p = points[futures.index(fut)]
-            row = p.describe()
-            row.update({"status": "failed", "message": f"dask: {type(exc).__name__}: {exc}",
-                        "railmbs": __version__})
-            yield row
-
-
-def _executor(executor, workers: int, scheduler: str | None):
-    """(iterator factory, cleanup, parallel slots) of an executor choice."""
-    if executor == "serial" or (executor == "local" and workers == 1):
-        return _serial, lambda: None, 1
-    if executor == "local":
-        return (lambda pts: _joblib(pts, workers)), lambda: None, workers
-    try:
-        from distributed import Client, LocalCluster
-    except ImportError:  # pragma: no cover - dask is an optional dependency
-        raise ValueError("executor='dask' needs dask.distributed: pip install 'railmbs[dask]'") from None
-    if isinstance(executor, Client):
-        return (lambda pts: _dask(pts, executor)), lambda: None, max(1, sum(executor.nthreads().values()))
-    if executor != "dask":
-        raise ValueError(f"executor must be 'serial', 'local', 'dask' or a dask.distributed.Client, got {executor!r}")
-    if scheduler:
-        client = Client(scheduler)
-        return (lambda pts: _dask(pts, client)), client.close, max(1, sum(client.nthreads().values()))
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
-    client = Client(cluster)
-
-    def close():
-        client.close()
-        cluster.close()
-
-    return (lambda pts: _dask(pts, client)), close, workers
+def _rows(executor: Executor, points: list[StudyPoint]) -> Iterator[dict]:
+    """Each point's row as it finishes; a point whose task raised (a lost dask worker) is a failed row."""
+    for i, ok, row in executor.imap_unordered(compute_point, points):
+        if not ok:
+            row = points[i].describe() | {"status": "failed", "railmbs": __version__,
+                                          "message": f"{executor.kind}: {type(row).__name__}: {row}"}
+        yield row
 
 
 def study_table(spec: StudySpec, store: PointStore) -> pd.DataFrame:
@@ -187,11 +144,12 @@ def run_points(points: list[StudyPoint], store: PointStore, executor="local", wo
         if progress:
             progress(done, 0, len(failed), total)
         return computed, reused, failed
-    run, close, slots = _executor(executor, workers, scheduler)
+    ex = open_executor(executor, workers, scheduler)
+    slots = ex.slots
     if progress:
         progress(done, min(slots, len(todo)), len(failed), total)
     try:
-        for row in run(todo):
+        for row in _rows(ex, todo):
             store.put(row)
             computed += 1
             done += 1
@@ -200,7 +158,7 @@ def run_points(points: list[StudyPoint], store: PointStore, executor="local", wo
             if progress:
                 progress(done, min(slots, total - done), len(failed), total)
     finally:
-        close()
+        ex.close()
     return computed, reused, failed
 
 
