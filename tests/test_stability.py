@@ -387,3 +387,22 @@ def test_v_n_at_the_decay_threshold_is_unreliable():
     big = result(4.0e-3)
     _check_threshold(big, CriticalSpeedOptions())
     assert big.status == "converged"
+
+
+def test_v_n_above_the_linear_critical_speed_is_unreliable():
+    """Measured on the RSGEO Cooperrider truck on straight track with the curve options (8 s runs, one
+    confirming run): linear 110.22 m/s, continuation from 115.73 m/s 'converged' at 115.73 m/s with
+    the runs below still decaying. Above the linear speed the steady motion is unstable, so such a v_n
+    says the runs had not settled; within the resolution above it is kept."""
+    from railmbs.stability.nonlinear import _check_above_linear
+    from railmbs.stability.runs import CriticalSpeedResult
+
+    above = CriticalSpeedResult(115.735, 110.22, "continuation", 0.25, status="converged", message="stable hunting")
+    _check_above_linear(above)
+    assert above.status == "unreliable" and "above the linear critical speed 110.22 m/s" in above.message
+    near = CriticalSpeedResult(110.4, 110.22, "continuation", 0.25, status="converged", message="stable hunting")
+    _check_above_linear(near)
+    assert near.status == "converged" and near.message == "stable hunting"
+    not_found = CriticalSpeedResult(115.735, 110.22, "continuation", 0.25, status="not_found", message="x")
+    _check_above_linear(not_found)
+    assert not_found.status == "not_found"

@@ -118,6 +118,27 @@ def test_keys_identify_vehicle_parameters_track_method_and_options():
         StudySpec((VehicleCase(FLANGED, "x", (), (("v_start", 5.0),)),), ("straight",), options=tuple(OPTIONS.items()))
 
 
+def test_straight_and_curve_options_apply_on_their_tracks_only():
+    """A vehicle's straight_options override on straight track only, curve_options in curves only;
+    the keys of the points they do not touch stay those of the vehicle without them (no recompute)."""
+    tracks = ("straight", "curve:R=600,h=0.15")
+    plain = StudySpec((VehicleCase(FLANGED),), tracks, options=tuple(OPTIONS.items())).points()
+    data = {"study": {"tracks": list(tracks)}, "options": OPTIONS,
+            "vehicles": [{"target": FLANGED, "options": {"t_run": 3.0}, "straight_options": {"t_run": 5.0},
+                          "curve_options": {"decay_threshold": 1e-6}}]}
+    st, cc = study_from_dict(data).points()
+    assert dict(st.options)["t_run"] == 5.0 and "decay_threshold" not in dict(st.options)
+    assert dict(cc.options)["t_run"] == 3.0 and dict(cc.options)["decay_threshold"] == 1e-6
+    only_straight = StudySpec((VehicleCase(FLANGED, straight_options=(("t_run", 5.0),)),), tracks,
+                              options=tuple(OPTIONS.items())).points()
+    assert only_straight[1].key == plain[1].key and only_straight[0].key != plain[0].key
+    with pytest.raises(StudyError, match="on straight.*v_start = 5.0 m/s must exceed v_min"):
+        StudySpec((VehicleCase(FLANGED, straight_options=(("v_start", 5.0),)),), tracks,
+                  options=tuple(OPTIONS.items()))
+    with pytest.raises(StudyError, match="unknown entries.*straight_options, curve_options"):
+        study_from_dict({**data, "vehicles": [{"target": FLANGED, "track_options": {}}]})
+
+
 def test_a_study_reuses_stored_points_and_a_failed_point_is_a_row(tmp_path):
     # clearance -1 mm is invalid input: that point fails with the builder's message, the others run
     spec = flange_spec((0.009, -0.001))

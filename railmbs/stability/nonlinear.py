@@ -130,6 +130,7 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
                         f"(lengthen t_run or raise max_extensions to decide them)")
     if method != "orbit":
         _check_threshold(res, opt)
+        _check_above_linear(res)
     res.run["wall_s"] = time.perf_counter() - wall
     return res
 
@@ -149,6 +150,21 @@ def _check_threshold(res: CriticalSpeedResult, opt: CriticalSpeedOptions) -> Non
                         f"{NEAR_THRESHOLD:g} of decay_threshold ({opt.decay_threshold * 1e3:g} mm): v_n marks where "
                         f"the motion shrinks below that option, not where it dies; lower decay_threshold (curving "
                         f"cycles are 0.07-0.13 mm: use 1e-6 m on curves)")
+
+
+def _check_above_linear(res: CriticalSpeedResult) -> None:
+    """A run-based v_n above the linear critical speed (by more than the resolution) contradicts
+    itself: there the steady motion is unstable, so the runs that counted as not hunting had not
+    settled (a transient still decaying towards another motion). ``unreliable``, with the advice.
+    (Measured: the RSGEO Cooperrider truck on straight track with the curve options, 8 s runs from
+    115.73 m/s, linear 110.22 m/s: 'v_n' 115.73 m/s, the runs below still decaying.)"""
+    if res.status != "converged" or not (math.isfinite(res.v_linear) and math.isfinite(res.v_nonlinear)):
+        return
+    if res.v_nonlinear > res.v_linear + res.resolution:
+        res.status = "unreliable"
+        res.message += (f"; v_n lies above the linear critical speed {res.v_linear:.2f} m/s, where the steady "
+                        f"motion is unstable: the runs below v_n had not settled (lengthen t_run, raise "
+                        f"max_extensions, or start from another state)")
 
 
 def _orbit(r: _Runner, v_start: float, orbit: OrbitOptions | None) -> None:

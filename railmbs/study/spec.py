@@ -17,6 +17,7 @@ A :class:`StudySpec` is plain data (frozen); :func:`load_study` reads one from T
     label = "Cooperrider truck"
     params = { normal = "kinematic" }     # fixed builder parameters
     options = { v_start = 100.0 }         # overrides of [options] for this vehicle
+    straight_options = { t_run = 4.0 }    # and of those on straight track only (curve_options: in curves)
 
     [grid]                                # builder parameters varied over every vehicle
     mu = [0.15, 0.3]                      # (cartesian product)
@@ -82,20 +83,30 @@ class VehicleCase:
     """A vehicle of a study: ``target`` (library ``FAMILY:NAME`` or ``FILE.py:NAME``), a ``label``
     for tables, fixed builder ``params`` (units as in the builder's docstring) and ``options`` that
     override the study's for this vehicle (e.g. ``v_start`` in m/s for a vehicle whose linearised
-    model has no Hopf point, such as one with dry friction)."""
+    model has no Hopf point, such as one with dry friction); ``straight_options`` and
+    ``curve_options`` override those on straight track or in curves only (a vehicle whose search
+    options were validated separately for each, e.g. a curving threshold that straight track does
+    not need)."""
 
     target: str
     label: str = ""
     params: tuple = ()
     options: tuple = ()
+    straight_options: tuple = ()
+    curve_options: tuple = ()
 
     def __post_init__(self) -> None:
         if not self.target:
             raise StudyError("a study vehicle needs a target (FAMILY:NAME or FILE.py:NAME)")
-        object.__setattr__(self, "params", tuple(sorted(dict(self.params).items())))
-        object.__setattr__(self, "options", tuple(sorted(dict(self.options).items())))
+        for name in ("params", "options", "straight_options", "curve_options"):
+            object.__setattr__(self, name, tuple(sorted(dict(getattr(self, name)).items())))
         if not self.label:
             object.__setattr__(self, "label", self.target)
+
+    def options_on(self, track: str) -> dict:
+        """This vehicle's option overrides on ``track`` (a track string)."""
+        own = self.straight_options if parse_track(track).is_straight else self.curve_options
+        return {**dict(self.options), **dict(own)}
 
 
 @dataclass(frozen=True)
@@ -168,7 +179,8 @@ class StudySpec:
         opts = dict(self.options)
         _check_options(opts, "study options")
         for veh in self.vehicles:
-            _check_options({**opts, **dict(veh.options)}, f"options of vehicle {veh.label!r}")
+            for track in self.tracks:
+                _check_options({**opts, **veh.options_on(track)}, f"options of vehicle {veh.label!r} on {track}")
         object.__setattr__(self, "options", tuple(sorted(opts.items())))
 
     def points(self) -> list[StudyPoint]:
@@ -176,7 +188,7 @@ class StudySpec:
         names = [k for k, _ in self.grid]
         combos = list(itertools.product(*[v for _, v in self.grid])) or [()]
         return [StudyPoint(veh, tuple(zip(names, combo, strict=True)), track, method,
-                           tuple(sorted({**dict(self.options), **dict(veh.options)}.items())))
+                           tuple(sorted({**dict(self.options), **veh.options_on(track)}.items())))
                 for veh in self.vehicles for combo in combos for track in self.tracks for method in self.methods]
 
 
@@ -205,11 +217,12 @@ def study_from_dict(data: dict) -> StudySpec:
         tracks += [t for t in five_objects_tracks() if t not in tracks]
     vehicles = []
     for i, v in enumerate(data.get("vehicles", [])):
-        extra = set(v) - {"target", "label", "params", "options"}
+        entries = ("target", "label", "params", "options", "straight_options", "curve_options")
+        extra = set(v) - set(entries)
         if extra:
-            raise StudyError(f"vehicles[{i}]: unknown entries {sorted(extra)} (target, label, params, options)")
-        vehicles.append(VehicleCase(v.get("target", ""), v.get("label", ""), tuple(dict(v.get("params", {})).items()),
-                                    tuple(dict(v.get("options", {})).items())))
+            raise StudyError(f"vehicles[{i}]: unknown entries {sorted(extra)} ({', '.join(entries)})")
+        vehicles.append(VehicleCase(v.get("target", ""), v.get("label", ""),
+                                    *(tuple(dict(v.get(k, {})).items()) for k in entries[2:])))
     methods = head.pop("methods", ["continuation"])
     name = head.pop("name", "study")
     if head:
