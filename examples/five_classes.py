@@ -61,9 +61,21 @@ PUBLISHED = Path(__file__).parents[1] / "tests" / "data" / "reference_vn" / "pub
 FLAT = 1.0  # m/s: a curve whose v_n varies less than this is "flat"
 
 
+#: options on straight track only, per class: the published-model row uses on straight track the options
+#: validated there (tests/test_cooperrider_reference.py: 4 s runs, 5 m/s steps from 115 m/s, 57.50 m/s against
+#: the published 53.97 m/s); with its curve options (8 s runs, one confirming run) the continuation from 115.73 m/s
+#: follows the small irregular motion near the Hopf point, whose runs were still decaying at 113.73 m/s, above
+#: the linear speed of 110.22 m/s (a self-contradictory "v_n" of 115.73 m/s, now reported as unreliable)
+STRAIGHT_OPTIONS = {
+    "passenger bogie (Cooperrider)": {"decay_threshold": 1e-4, "t_run": 4.0, "confirm_runs": 0, "speed_step": 5.0,
+                                      "v_start": 115.0},
+}
+
+
 def study_spec(quick: bool = False) -> StudySpec:
     tracks = ("curve:R=600,h=0.15000", "straight") if quick else five_objects_tracks()
-    vehicles = tuple(VehicleCase(target, label, tuple(params.items()), tuple(opts.items()))
+    vehicles = tuple(VehicleCase(target, label, tuple(params.items()), tuple(opts.items()),
+                                 tuple(STRAIGHT_OPTIONS.get(label, {}).items()))
                      for label, target, params, opts, _ in CLASSES)
     return StudySpec(vehicles, tracks, ("continuation",), options=tuple(OPTIONS.items()), name="five_classes")
 
