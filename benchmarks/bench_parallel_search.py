@@ -5,7 +5,7 @@ speeds).
 
     python benchmarks/bench_parallel_search.py [--workers 2] [--case sweep|truck|all]
 
-Cases: ``sweep``, the S1002 wheelset's sweep over six start states (``extended``; DOPRI5, 3 s runs);
+Cases: ``sweep``, the Cooperrider wheelset's sweep over six start states (``extended``; DOPRI5, 3 s runs);
 ``truck``, the Cooperrider truck (published model) continuation on straight track from 115 m/s
 (4 s runs, 5 m/s steps, 0.25 m/s, implicit ``step="auto"``). The workers' time includes assembling
 their own copy of the model.
@@ -20,17 +20,11 @@ from railmbs.vehicles import cooperrider
 
 from railmbs.engine import assemble
 from railmbs.stability import CriticalSpeedOptions, nonlinear_critical_speed
-from railmbs.vehicle import CreepLawSpec, TableContact, Wheelset, restrained_wheelset
 
 
 def _wheelset():
-    tab = cooperrider.contact_table(2e-5)
-    ws = Wheelset("ws", 1022.0, (678.0, 80.0, 678.0), (0, 0, 0.425), free=("y", "yaw", "pitch"), r0=0.425)
-    veh = restrained_wheelset(ws, TableContact(tab, nu=0.27),
-                              CreepLawSpec("she", G=cooperrider.G_PHYSICAL, nu=0.27, mu=0.15),
-                              ky=3.646e6, kpsi=2.803e6, wheel_load=66602.3)
-    return assemble(veh, 30.0), "sweep", 60.0, CriticalSpeedOptions(t_run=3.0, speed_step=10.0, resolution=0.25,
-                                                                    max_extensions=3, extended=True)
+    opt = CriticalSpeedOptions(t_run=3.0, speed_step=10.0, resolution=0.25, max_extensions=3, extended=True)
+    return assemble(cooperrider.wheelset(), 30.0), "sweep", 60.0, opt
 
 
 def _truck():

@@ -5,29 +5,24 @@ import math
 
 import numpy as np
 import pytest
+from railmbs.vehicles import cooperrider
 
 from railmbs.engine import assemble
 from railmbs.engine.pool import ModelPool
 from railmbs.parallel import open_executor
 from railmbs.stability import CriticalSpeedOptions, disturbed_everywhere, nonlinear_critical_speed
 from railmbs.stability.runs import CriticalSpeedResult, _Runner, _worker_run
-from railmbs.vehicle import CreepLawSpec, TableContact, Wheelset, restrained_wheelset
 
 OPT = CriticalSpeedOptions(t_run=3.0, speed_step=10.0, resolution=0.5, max_extensions=3)
 
 
 @pytest.fixture(scope="module")
-def wheelset(cooperrider):
-    tab = cooperrider.contact_table(2e-5)
-    ws = Wheelset("ws", 1022.0, (678.0, 80.0, 678.0), (0, 0, 0.425), free=("y", "yaw", "pitch"), r0=0.425)
-    veh = restrained_wheelset(ws, TableContact(tab, nu=0.27),
-                              CreepLawSpec("she", G=cooperrider.G_PHYSICAL, nu=0.27, mu=0.15),
-                              ky=3.646e6, kpsi=2.803e6, wheel_load=66602.3)
-    return assemble(veh, 30.0)
+def wheelset():
+    return assemble(cooperrider.wheelset(), 30.0)  # S1002/UIC60 table, kinematic contact, SHE creep
 
 
 def _serial_runs(model, tasks):
-    r = _Runner(model, "ws.y", OPT, CriticalSpeedResult(math.nan, math.nan, "", OPT.resolution))
+    r = _Runner(model, "wheelset.y", OPT, CriticalSpeedResult(math.nan, math.nan, "", OPT.resolution))
     return [r.run(v, x, "t")[:3] for v, x in tasks], r
 
 
@@ -40,7 +35,7 @@ def test_worker_runs_equal_the_runs_in_this_process(wheelset, executor):
     serial, r = _serial_runs(wheelset, tasks)
     with ModelPool(wheelset, executor, 2) as pool:
         assert pool.slots == 2
-        done = pool.map(_worker_run, [(OPT, "ws.y", v, x, 0.0, "t") for v, x in tasks])
+        done = pool.map(_worker_run, [(OPT, "wheelset.y", v, x, 0.0, "t") for v, x in tasks])
     assert [d[0] for d in done] == [s[0] for s in serial]
     assert {s[0] for s in serial} == {"hunting", "decayed"}  # one of each: the comparison covers both
     for (_, amp, x, label, _), (_, amp0, x0), label0 in zip(done, serial, r.res.states, strict=True):
