@@ -93,6 +93,31 @@ def test_continuation_repeats_a_derailed_start_lower(cooperrider):
     assert "the start run derailed at 100.00, 90.00 m/s and was repeated lower" in res.message
 
 
+def test_a_run_derailed_at_a_larger_automatic_step_is_repeated_at_the_reference_step(cooperrider):
+    """Measured on the table cut at 6.5 mm: at 85 m/s from 4.5 mm, 2 s at a 20 ms step leave the table
+    (numerical derailment) while 0.25 ms hunts at 3.6 mm. With the fallback step (what step='auto'
+    sets when it chose a step above 0.25 ms) the run is repeated at 0.25 ms and its outcome counts."""
+    from railmbs.stability.runs import CriticalSpeedResult, _Runner
+
+    cr = cooperrider
+    ws = Wheelset("wheelset", cr.M_WS, cr.I_WS, (0.0, 0.0, cr.R0), free=("y", "yaw", "pitch"), r0=cr.R0)
+    veh = restrained_wheelset(ws, TableContact(cr.contact_table(2e-5, 0.0065), E=cr.E_STEEL, nu=cr.NU),
+                              CreepLawSpec("she", cr.G_PHYSICAL, cr.NU, cr.MU), ky=2 * cr.K1,
+                              kpsi=2 * cr.K2 * cr.S1**2, wheel_load=66602.3)
+    m = assemble(veh, 30.0)
+    opt = CriticalSpeedOptions(t_run=2.0, solver="implicit", step=0.02, max_extensions=0)
+    from railmbs.stability import disturbed_everywhere
+
+    x0 = disturbed_everywhere(m, 4.5e-3)
+    plain = _Runner(m, "wheelset.y", opt, CriticalSpeedResult(math.nan, math.nan, "", 1.0))
+    assert plain.run(85.0, x0)[0] == "derailed"
+    checked = _Runner(m, "wheelset.y", opt, CriticalSpeedResult(math.nan, math.nan, "", 1.0))
+    checked.fallback_step = 2.5e-4
+    st, amp, _, _ = checked.run(85.0, x0)
+    assert st == "hunting" and amp == pytest.approx(3.6e-3, rel=0.05)
+    assert checked.res.run["step_fallbacks"] == 1 and 2.0 < checked.res.run["simulated_s"] < 4.0  # both runs count
+
+
 @pytest.fixture(scope="module")
 def s1002_wheelset(cooperrider):
     tab = cooperrider.contact_table(2e-5)

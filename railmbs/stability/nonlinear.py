@@ -22,6 +22,7 @@ import numpy as np
 
 from .. import __version__
 from ..engine import Model, choose_implicit_step
+from ..engine.stepsize import REFERENCE_STEP
 from .continuation import _continuation
 from .orbit import OrbitOptions, orbit_options_from, orbit_search
 from .ramping import RampRun, _ramping, extrapolate_ramp
@@ -103,6 +104,8 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
         pool = ModelPool(model, executor, workers, scheduler)
         res.run["workers"] = {"executor": pool.executor.kind, "slots": pool.slots}
     runner = _Runner(model, obs, opt, res, progress, pool)
+    if "step_choice" in res.run and opt.step > REFERENCE_STEP:
+        runner.fallback_step = REFERENCE_STEP
     res.run["simulated_s"] = 0.0
     wall = time.perf_counter()
     try:
@@ -124,6 +127,9 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
                         + " m/s and was repeated lower")
     if "step_choice" in res.run:
         res.message += f"; {res.run['step_choice']['message']}"
+    if res.run.get("step_fallbacks"):
+        res.message += (f"; {res.run['step_fallbacks']} run(s) derailed or failed at the {opt.step * 1e3:g} ms step "
+                        f"and were repeated at {REFERENCE_STEP * 1e3:g} ms, whose outcome counts")
     undecided = sum(st.startswith("still decaying") for st in res.states)
     if undecided:
         res.message += (f"; {undecided} run(s) still decaying after all extensions, counted as not hunting "

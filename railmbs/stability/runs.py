@@ -53,7 +53,11 @@ class CriticalSpeedOptions:
     (implicit, the step validated on the Cooperrider truck); ``step="auto"`` (implicit only): the
     search first picks the largest of 2, 1 and 0.5 ms whose hunting envelope and frequency at the
     start speed stay within ``step_tolerance`` (relative) of 2.5e-4 s
-    (:func:`railmbs.engine.choose_implicit_step`) and records the choice in the result.
+    (:func:`railmbs.engine.choose_implicit_step`) and records the choice in the result; a run that
+    derails or fails at the chosen step is repeated at 2.5e-4 s and that outcome counts (a check on
+    the settled motion at one speed does not cover the flange impacts of a start from the
+    disturbance: measured on the Manchester bogie at R = 900 m, 91.47 m/s, the 2 ms start run left
+    the table where 0.25 ms did not).
     """
 
     resolution: float = 0.1
@@ -244,6 +248,23 @@ class _Runner:
         self.model, self.observe, self.opt, self.res, self.progress = model, observe, opt, result, progress
         self.started = None  # speed (m/s) at which _start_hunting's run started
         self.pool = pool  # a railmbs.engine.pool.ModelPool for run_many, or None
+        # step (s) at which a run that derailed or failed at an automatically chosen larger step is
+        # repeated before its outcome counts (None: no repetition)
+        self.fallback_step: float | None = None
+
+    def _simulate(self, t: float, x: np.ndarray, v: float):
+        """One run of ``t`` (s) from ``x`` at ``v`` (m/s) with the options' integrator; a run that
+        derails or fails at a step larger than ``fallback_step`` is repeated from the same state and
+        route position at that step (the larger step's numerical derailments do not count)."""
+        pos = self.model.position
+        kw = self.opt.integrator()
+        tr = simulate(self.model, t, x, speed=v, **kw)
+        self.res.run["simulated_s"] = self.res.run.get("simulated_s", 0.0) + float(tr.t[-1])
+        if tr.status in ("derailed", "failed") and self.fallback_step and kw["max_step"] > self.fallback_step:
+            self.res.run["step_fallbacks"] = self.res.run.get("step_fallbacks", 0) + 1
+            tr = simulate(self.model, t, x, speed=v, position=pos, **{**kw, "max_step": self.fallback_step})
+            self.res.run["simulated_s"] += float(tr.t[-1])
+        return tr
 
     @property
     def slots(self) -> int:
@@ -258,11 +279,13 @@ class _Runner:
         if self.pool is None:
             return [self.run(v, x, tag)[:3] for v, x in tasks]
         pos = self.model.position
-        done = self.pool.map(_worker_run, [(self.opt, self.observe, float(v), np.asarray(x), pos, tag)
-                                           for v, x in tasks])
+        done = self.pool.map(_worker_run, [(self.opt, self.observe, float(v), np.asarray(x), pos, tag,
+                                            self.fallback_step) for v, x in tasks])
         out = []
-        for (v, _), (st, amp, x, label, simulated) in zip(tasks, done, strict=True):
+        for (v, _), (st, amp, x, label, simulated, fallbacks) in zip(tasks, done, strict=True):
             self.res.run["simulated_s"] = self.res.run.get("simulated_s", 0.0) + simulated
+            if fallbacks:
+                self.res.run["step_fallbacks"] = self.res.run.get("step_fallbacks", 0) + fallbacks
             self._record(v, amp, label, st)
             out.append((st, amp, x))
         return out
@@ -279,8 +302,7 @@ class _Runner:
         x = state
         confirmed, previous, elapsed = 0, None, 0.0
         for _ in range(self.opt.max_extensions + 1):
-            tr = simulate(self.model, self.opt.t_run, x, speed=v, **self.opt.integrator())
-            self.res.run["simulated_s"] = self.res.run.get("simulated_s", 0.0) + float(tr.t[-1])
+            tr = self._simulate(self.opt.t_run, x, v)
             elapsed += float(tr.t[-1])
             st, amp = classify(tr, self.observe, self.opt.decay_threshold, self.opt.steady_tolerance)
             x = tr.final_state
@@ -309,8 +331,7 @@ class _Runner:
         """Continue a hunting run by t (s): it stays ``hunting`` while the amplitude of its last
         t_run/4 keeps at least SUSTAIN_FRACTION of the hunting amplitude ``amp`` (m), else it is
         ``collapsed``."""
-        tr = simulate(self.model, t, x, speed=v, **self.opt.integrator())
-        self.res.run["simulated_s"] += float(tr.t[-1])
+        tr = self._simulate(t, x, v)
         if tr.status != "completed":
             return tr.status, float("nan"), tr.final_state, tr
         y = tr[self.observe]
@@ -319,13 +340,15 @@ class _Runner:
 
 
 def _worker_run(model: Model, opt: CriticalSpeedOptions, observe: str, v: float, state: np.ndarray, position: float,
-                tag: str) -> tuple[str, float, np.ndarray, str, float]:
+                tag: str, fallback_step: float | None = None) -> tuple[str, float, np.ndarray, str, float, int]:
     """One :meth:`_Runner.run` on a worker's model from route ``position`` (m): (state, amplitude,
-    final state, the run's label, simulated s)."""
+    final state, the run's label, simulated s, runs repeated at ``fallback_step``)."""
     model.speed.s0 = float(position)
     r = _Runner(model, observe, opt, CriticalSpeedResult(float("nan"), float("nan"), "", opt.resolution))
+    r.fallback_step = fallback_step
     st, amp, x, _ = r.run(v, state, tag)
-    return st, float(amp), x, r.res.states[-1], float(r.res.run.get("simulated_s", 0.0))
+    return (st, float(amp), x, r.res.states[-1], float(r.res.run.get("simulated_s", 0.0)),
+            int(r.res.run.get("step_fallbacks", 0)))
 
 
 def _start_hunting(r: _Runner, v_start: float, retries: int = 0):
