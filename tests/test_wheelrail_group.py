@@ -162,6 +162,18 @@ def test_chosen_step_keeps_the_hunting_envelope(trucks):
     assert all(max(e) > min(df, de) / 2 for h, e in strict.errors.items() if h > strict.step)
 
 
+def test_a_vehicle_with_dry_friction_keeps_the_reference_step():
+    """Measured on the laden two-axle wagon (leaf-spring and link friction): 2 ms passed the check at
+    the start speed, but its continuation gave 22.11 m/s ('unreliable') where 0.25 ms keeps the
+    friction-sustained motion down to 10 m/s (not_found). Friction vehicles keep 0.25 ms, without runs."""
+    from railmbs.vehicles import freight
+
+    m = assemble(freight.two_axle_wagon(), 20.0)
+    choice = choose_implicit_step(m, 30.0)
+    assert choice.step == 2.5e-4 and choice.status == "reference" and not choice.errors
+    assert "dry friction (12 element(s)" in choice.message
+
+
 def test_auto_step_needs_the_implicit_solver():
     with pytest.raises(ValueError, match="implicit"):
         CriticalSpeedOptions(step="auto")

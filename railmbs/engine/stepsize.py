@@ -15,8 +15,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..vehicle.specs import DryFrictionDamper, LoadProportionalFriction
 from .model import Model
 from .solve import Trajectory, simulate
+
+# a vehicle with any of these keeps the reference step: on the laden two-axle wagon (leaf-spring and
+# link friction) the 2 ms step passed the check at its start speed (36.5 m/s), yet its continuation
+# gave 22.11 m/s ('unreliable') where 0.25 ms finds the friction-sustained 0.3 mm motion down to
+# 10 m/s (not_found, 13.36 m/s), measured 2026-12-20
+FRICTION_ELEMENTS = (DryFrictionDamper, LoadProportionalFriction)
 
 # s, tried from the largest. Why not larger: on the Cooperrider car a 4 ms step keeps the envelope
 # at 80 m/s within 0.37 % of 0.25 ms, but a continuation with it reports a (numerical) derailment at
@@ -63,12 +70,18 @@ def choose_implicit_step(model: Model, speed: float, state: np.ndarray | None = 
     That state is ``state`` or, by default, the end of a ``t_settle`` (s) reference-step run from a
     lateral ``disturbance`` (m) of the first wheelset, so the comparison is made on the motion the
     search will see (hunting above the critical speed, a decay below). A motion that has decayed below
-    1 um is compared by its envelope only (no frequency to measure). The model's route position is
-    restored afterwards."""
+    1 um is compared by its envelope only (no frequency to measure). A vehicle with dry-friction
+    elements (:data:`FRICTION_ELEMENTS`) keeps ``reference_step`` (status ``reference``). The model's
+    route position is restored afterwards."""
     if not 0 < tolerance < 1:
         raise ValueError(f"tolerance must lie in (0, 1) (relative), got {tolerance}")
     if not (reference_step > 0 and all(h > 0 for h in candidates)):
         raise ValueError(f"steps must be positive (s), got reference {reference_step}, candidates {candidates}")
+    friction = [e.name for e in model.vehicle.suspensions if isinstance(e, FRICTION_ELEMENTS)]
+    if friction:
+        return StepChoice(reference_step, "reference", f"dry friction ({len(friction)} element(s), e.g. "
+                          f"{friction[0]!r}): the step stays at the {reference_step * 1e3:g} ms reference (the "
+                          f"stick-slip motion at other speeds is not covered by a check at one speed)")
     wheelsets = [ws.name for ws in model.vehicle.wheelsets]
     if not wheelsets:
         raise ValueError(f"{model.vehicle.name}: no wheelset to observe")

@@ -1,8 +1,9 @@
 """Sweep over initial conditions: at each speed, runs from several initial conditions (default
 4.5 mm lateral displacement of every body); hunting if any of them sustains an oscillation
 ("first" method); ``extended`` adds smaller and larger disturbances of both signs. Refined by
-bisection. With a pool of workers (``workers`` of the search) the start states of a speed run at
-once, and bisection rounds try several speeds (:func:`~railmbs.stability.runs._bisect`); a speed's
+bisection. With a pool of workers (``workers`` of the search) the start states of a speed run as
+many at a time as there are workers (the next ones only if none decided), and bisection rounds try
+several speeds (:func:`~railmbs.stability.runs._bisect`); a speed's
 outcome is decided as in one process (the first start state in order that hunts, derails or
 fails), so the runs that one process would have skipped change nothing."""
 
@@ -35,7 +36,13 @@ def _sweep(r: _Runner, v_start: float) -> None:
 
     def hunts_at(v):
         if r.pool is not None:
-            return hunts_many([v])[0]
+            # as many start states at once as there are workers; stop at the first chunk that decides
+            for i in range(0, len(states), r.slots):
+                done = r.run_many([(v, x0) for x0 in states[i:i + r.slots]], "sweep")
+                st, x = decide(done)
+                if st != "decayed":
+                    return st, x
+            return "decayed", None
         for x0 in states:
             st, amp, x, _ = r.run(v, x0, "sweep")
             if st in ("derailed", "failed"):
