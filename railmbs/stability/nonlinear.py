@@ -38,6 +38,7 @@ from .sweep import _sweep
 
 METHODS = ("continuation", "ramping", "sweep", "orbit")
 ROUGH_TABLE = 0.02  # relative slope change per table row above which the orbit method's result says so
+ABOVE_LINEAR = 0.01  # relative: a v_n this far above the linear critical speed is still consistent with it
 NEAR_THRESHOLD = 2.0  # a run-based v_n whose hunting amplitude is below this times decay_threshold is unreliable
 
 __all__ = ["METHODS", "CriticalSpeedOptions", "CriticalSpeedResult", "RampRun", "classify", "disturbed_everywhere",
@@ -159,14 +160,16 @@ def _check_threshold(res: CriticalSpeedResult, opt: CriticalSpeedOptions) -> Non
 
 
 def _check_above_linear(res: CriticalSpeedResult) -> None:
-    """A run-based v_n above the linear critical speed (by more than the resolution) contradicts
+    """A run-based v_n above the linear critical speed (by more than the resolution and more than
+    :data:`ABOVE_LINEAR` of it, the scale on which a supercritical Hopf point's small cycle crossing
+    the decay threshold and the scan's own tolerance put v_n just above v_linear) contradicts
     itself: there the steady motion is unstable, so the runs that counted as not hunting had not
     settled (a transient still decaying towards another motion). ``unreliable``, with the advice.
     (Measured: the RSGEO Cooperrider truck on straight track with the curve options, 8 s runs from
     115.73 m/s, linear 110.22 m/s: 'v_n' 115.73 m/s, the runs below still decaying.)"""
     if res.status != "converged" or not (math.isfinite(res.v_linear) and math.isfinite(res.v_nonlinear)):
         return
-    if res.v_nonlinear > res.v_linear + res.resolution:
+    if res.v_nonlinear > res.v_linear + max(res.resolution, ABOVE_LINEAR * res.v_linear):
         res.status = "unreliable"
         res.message += (f"; v_n lies above the linear critical speed {res.v_linear:.2f} m/s, where the steady "
                         f"motion is unstable: the runs below v_n had not settled (lengthen t_run, raise "
