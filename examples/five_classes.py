@@ -59,6 +59,7 @@ PUBLISHED_SHAPE = {
 OPTIONS = {"t_run": 4.0, "resolution": 0.25, "v_min": 10.0, "v_max": 160.0, "solver": "implicit", "step": "auto"}
 PUBLISHED = Path(__file__).parents[1] / "tests" / "data" / "reference_vn" / "published.csv"
 FLAT = 1.0  # m/s: a curve whose v_n varies less than this is "flat"
+STATUS_LETTER = {"not_found": "N", "derailed": "D", "failed": "F", "unreliable": "U"}
 
 
 #: options on straight track only, per class: the published-model row uses on straight track the options
@@ -129,17 +130,29 @@ def plot(table: pd.DataFrame, path: Path) -> None:
 
     finite = table["R_m"][np.isfinite(table["R_m"])]
     r_st = 2.0 * (finite.max() if len(finite) else 10_000.0)  # straight track drawn right of the largest radius
-    fig, ax = plt.subplots(figsize=(8, 5))
-    for label, *_ in CLASSES:
+    fig, ax = plt.subplots(figsize=(12, 5.5))
+    # converged: filled markers joined by lines; unreliable (a v_n the result itself doubts): hollow
+    # markers; no v_n (not_found, derailed, failed): a letter per class in a band below, in its colour
+    vals = table["v_nonlinear_m_s"].to_numpy(float)
+    band = float(np.nanmin(np.where(np.isfinite(vals), vals, np.nan), initial=100.0)) - 4.0
+    for k, (label, *_) in enumerate(CLASSES):
         t = table[(table["vehicle"] == label)].sort_values("R_m")
         if t.empty:
             continue
         r = np.where(np.isinf(t["R_m"]), r_st, t["R_m"])
-        v = np.where(t["status"] == "converged", t["v_nonlinear_m_s"], np.nan)
-        ax.plot(r, v, "o-", label=label)
-        bad = t["status"] != "converged"
-        for rr, st in zip(r[bad.to_numpy()], t["status"][bad], strict=True):
-            ax.annotate(st, (rr, ax.get_ylim()[0]), fontsize=7, rotation=90)
+        st = t["status"].to_numpy()
+        v = t["v_nonlinear_m_s"].to_numpy(float)
+        line, = ax.plot(r, np.where(st == "converged", v, np.nan), "o-", label=label)
+        doubt = (st == "unreliable") & np.isfinite(v)
+        ax.plot(r[doubt], v[doubt], "o", mfc="none", color=line.get_color())
+        for rr, s_ in zip(r[~(st == "converged") & ~doubt], st[~(st == "converged") & ~doubt], strict=True):
+            ax.annotate(STATUS_LETTER.get(s_, "?"), (rr, band - 2.2 * k), color=line.get_color(), fontsize=8,
+                        ha="center", va="center")
+    top = ax.get_ylim()[1]
+    ax.set_ylim(band - 2.2 * len(CLASSES), top)
+    ax.axhline(band + 1.5, color="gray", lw=0.5)
+    ax.plot([], [], "o", mfc="none", color="gray", label="hollow: unreliable (see the message)")
+    ax.plot([], [], " ", label="letters: no v_n, N not found, D derailed, F failed")
     ax.set_xscale("log")
     ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ticks = sorted(set(finite)) + [r_st]
@@ -149,7 +162,9 @@ def plot(table: pd.DataFrame, path: Path) -> None:
     ax.set_ylabel("nonlinear critical speed v_n (m/s)")
     ax.set_title("v_n of five vehicle classes (railmbs; parameter sets differ from the published ones)")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.set_yticks([y for y in ax.get_yticks() if band + 2 < y <= top])
+    ax.set_ylim(band - 2.2 * len(CLASSES), top)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
