@@ -96,7 +96,8 @@ def test_continuation_repeats_a_derailed_start_lower(cooperrider):
 def test_a_run_derailed_at_a_larger_automatic_step_is_repeated_at_the_reference_step(cooperrider):
     """Measured on the table cut at 6.5 mm: at 85 m/s from 4.5 mm, 2 s at a 20 ms step leave the table
     (numerical derailment) while 0.25 ms hunts at 3.6 mm. With the fallback step (what step='auto'
-    sets when it chose a step above 0.25 ms) the run is repeated at 0.25 ms and its outcome counts."""
+    sets when it chose a step above 0.25 ms) the run is repeated at 0.25 ms, its outcome counts and
+    later runs use 0.25 ms."""
     from railmbs.stability.runs import CriticalSpeedResult, _Runner
 
     cr = cooperrider
@@ -115,7 +116,10 @@ def test_a_run_derailed_at_a_larger_automatic_step_is_repeated_at_the_reference_
     checked.fallback_step = 2.5e-4
     st, amp, _, _ = checked.run(85.0, x0)
     assert st == "hunting" and amp == pytest.approx(3.6e-3, rel=0.05)
-    assert checked.res.run["step_fallbacks"] == 1 and 2.0 < checked.res.run["simulated_s"] < 4.0  # both runs count
+    assert 2.0 < checked.res.run["simulated_s"] < 4.0  # both runs count
+    # the search goes on at the reference step
+    assert checked.res.run["step_fallback"] == {"at_m_s": 85.0, "from_s": 0.02, "to_s": 2.5e-4}
+    assert checked.opt.step == 2.5e-4 and checked.fallback_step is None
 
 
 @pytest.fixture(scope="module")

@@ -128,9 +128,10 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
                         + " m/s and was repeated lower")
     if "step_choice" in res.run:
         res.message += f"; {res.run['step_choice']['message']}"
-    if res.run.get("step_fallbacks"):
-        res.message += (f"; {res.run['step_fallbacks']} run(s) derailed or failed at the {opt.step * 1e3:g} ms step "
-                        f"and were repeated at {REFERENCE_STEP * 1e3:g} ms, whose outcome counts")
+    fb = res.run.get("step_fallback")
+    if fb:
+        res.message += (f"; a run at {fb['at_m_s']:.2f} m/s derailed or failed at the {fb['from_s'] * 1e3:g} ms step: "
+                        f"repeated at {fb['to_s'] * 1e3:g} ms, and the search went on at {fb['to_s'] * 1e3:g} ms")
     undecided = sum(st.startswith("still decaying") for st in res.states)
     if undecided:
         res.message += (f"; {undecided} run(s) still decaying after all extensions, counted as not hunting "

@@ -54,7 +54,8 @@ class CriticalSpeedOptions:
     search first picks the largest of 2, 1 and 0.5 ms whose hunting envelope and frequency at the
     start speed stay within ``step_tolerance`` (relative) of 2.5e-4 s
     (:func:`railmbs.engine.choose_implicit_step`) and records the choice in the result; a run that
-    derails or fails at the chosen step is repeated at 2.5e-4 s and that outcome counts (a check on
+    derails or fails at the chosen step is repeated at 2.5e-4 s, that outcome counts and the rest of
+    the search runs at 2.5e-4 s (a check on
     the settled motion at one speed does not cover the flange impacts of a start from the
     disturbance: measured on the Manchester bogie at R = 900 m, 91.47 m/s, the 2 ms start run left
     the table where 0.25 ms did not).
@@ -255,16 +256,25 @@ class _Runner:
     def _simulate(self, t: float, x: np.ndarray, v: float):
         """One run of ``t`` (s) from ``x`` at ``v`` (m/s) with the options' integrator; a run that
         derails or fails at a step larger than ``fallback_step`` is repeated from the same state and
-        route position at that step (the larger step's numerical derailments do not count)."""
+        route position at that step (the larger step's numerical derailments do not count), and the
+        search goes on at that step (:meth:`fall_back`)."""
         pos = self.model.position
         kw = self.opt.integrator()
         tr = simulate(self.model, t, x, speed=v, **kw)
         self.res.run["simulated_s"] = self.res.run.get("simulated_s", 0.0) + float(tr.t[-1])
         if tr.status in ("derailed", "failed") and self.fallback_step and kw["max_step"] > self.fallback_step:
-            self.res.run["step_fallbacks"] = self.res.run.get("step_fallbacks", 0) + 1
-            tr = simulate(self.model, t, x, speed=v, position=pos, **{**kw, "max_step": self.fallback_step})
+            self.fall_back(v)
+            tr = simulate(self.model, t, x, speed=v, position=pos, **self.opt.integrator())
             self.res.run["simulated_s"] += float(tr.t[-1])
         return tr
+
+    def fall_back(self, v: float) -> None:
+        """From now on run at ``fallback_step``: a run at ``v`` (m/s) derailed or failed at the larger
+        step, a sign of flange impacts that step does not resolve (measured: the Manchester bogie at
+        R = 2000 m gave 96.94 m/s when only the derailed runs were repeated, 78.50 m/s at 0.25 ms)."""
+        self.res.run["step_fallback"] = {"at_m_s": float(v), "from_s": self.opt.step, "to_s": self.fallback_step}
+        self.opt = replace(self.opt, step=self.fallback_step)
+        self.fallback_step = None
 
     @property
     def slots(self) -> int:
@@ -282,10 +292,10 @@ class _Runner:
         done = self.pool.map(_worker_run, [(self.opt, self.observe, float(v), np.asarray(x), pos, tag,
                                             self.fallback_step) for v, x in tasks])
         out = []
-        for (v, _), (st, amp, x, label, simulated, fallbacks) in zip(tasks, done, strict=True):
+        for (v, _), (st, amp, x, label, simulated, fell_back) in zip(tasks, done, strict=True):
             self.res.run["simulated_s"] = self.res.run.get("simulated_s", 0.0) + simulated
-            if fallbacks:
-                self.res.run["step_fallbacks"] = self.res.run.get("step_fallbacks", 0) + fallbacks
+            if fell_back and self.fallback_step:
+                self.fall_back(v)
             self._record(v, amp, label, st)
             out.append((st, amp, x))
         return out
@@ -342,13 +352,13 @@ class _Runner:
 def _worker_run(model: Model, opt: CriticalSpeedOptions, observe: str, v: float, state: np.ndarray, position: float,
                 tag: str, fallback_step: float | None = None) -> tuple[str, float, np.ndarray, str, float, int]:
     """One :meth:`_Runner.run` on a worker's model from route ``position`` (m): (state, amplitude,
-    final state, the run's label, simulated s, runs repeated at ``fallback_step``)."""
+    final state, the run's label, simulated s, whether it fell back to ``fallback_step``)."""
     model.speed.s0 = float(position)
     r = _Runner(model, observe, opt, CriticalSpeedResult(float("nan"), float("nan"), "", opt.resolution))
     r.fallback_step = fallback_step
     st, amp, x, _ = r.run(v, state, tag)
     return (st, float(amp), x, r.res.states[-1], float(r.res.run.get("simulated_s", 0.0)),
-            int(r.res.run.get("step_fallbacks", 0)))
+            "step_fallback" in r.res.run)
 
 
 def _start_hunting(r: _Runner, v_start: float, retries: int = 0):
