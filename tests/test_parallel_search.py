@@ -38,7 +38,8 @@ def test_worker_runs_equal_the_runs_in_this_process(wheelset, executor):
         done = pool.map(_worker_run, [(OPT, "wheelset.y", v, x, 0.0, "t") for v, x in tasks])
     assert [d[0] for d in done] == [s[0] for s in serial]
     assert {s[0] for s in serial} == {"hunting", "decayed"}  # one of each: the comparison covers both
-    for (_, amp, x, label, _), (_, amp0, x0), label0 in zip(done, serial, r.res.states, strict=True):
+    for (_, amp, x, label, _, fell_back), (_, amp0, x0), label0 in zip(done, serial, r.res.states, strict=True):
+        assert not fell_back
         assert amp == amp0 and label == label0
         np.testing.assert_array_equal(x, x0)
     assert sum(d[4] for d in done) == pytest.approx(r.res.run["simulated_s"], rel=1e-12)

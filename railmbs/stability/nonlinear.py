@@ -29,6 +29,7 @@ from .ramping import RampRun, _ramping, extrapolate_ramp
 from .runs import (
     CriticalSpeedOptions,
     CriticalSpeedResult,
+    StepMismatch,
     _observed,
     _Runner,
     classify,
@@ -106,18 +107,23 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
         res.run["workers"] = {"executor": pool.executor.kind, "slots": pool.slots}
     runner = _Runner(model, obs, opt, res, progress, pool)
     if "step_choice" in res.run and opt.step > REFERENCE_STEP:
-        runner.fallback_step = REFERENCE_STEP
+        runner.fallback_step = runner.verify_step = REFERENCE_STEP
     res.run["simulated_s"] = 0.0
     wall = time.perf_counter()
+    methods = {"continuation": _continuation, "ramping": _ramping, "sweep": _sweep}
     try:
-        if method == "continuation":
-            _continuation(runner, v_start)
-        elif method == "ramping":
-            _ramping(runner, v_start)
-        elif method == "sweep":
-            _sweep(runner, v_start)
-        else:
+        if method == "orbit":
             _orbit(runner, v_start, orbit)
+        else:
+            try:
+                methods[method](runner, v_start)
+            except StepMismatch as why:
+                # the automatic step's bracket did not hold at the reference step: the whole search again
+                # at the reference step (the runs so far stay in the result)
+                res.run["step_mismatch"] = str(why)
+                runner = _Runner(model, obs, replace(opt, step=REFERENCE_STEP), res, progress, pool)
+                res.status, res.message, res.v_nonlinear = "not_found", "", float("nan")
+                methods[method](runner, v_start)
     except Exception as exc:  # noqa: BLE001 - keep what was computed, report the failure
         res.status, res.message = "failed", f"{type(exc).__name__}: {exc}"
     finally:
@@ -128,6 +134,8 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
                         + " m/s and was repeated lower")
     if "step_choice" in res.run:
         res.message += f"; {res.run['step_choice']['message']}"
+    if "step_mismatch" in res.run:
+        res.message += f"; {res.run['step_mismatch']}: the search was repeated at {REFERENCE_STEP * 1e3:g} ms"
     fb = res.run.get("step_fallback")
     if fb:
         res.message += (f"; a run at {fb['at_m_s']:.2f} m/s derailed or failed at the {fb['from_s'] * 1e3:g} ms step: "

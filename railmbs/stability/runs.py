@@ -243,6 +243,10 @@ def disturbed_everywhere(model: Model, amplitude: float) -> np.ndarray:
     return x
 
 
+class StepMismatch(RuntimeError):
+    """The bracket a search found at an automatically chosen step does not hold at the reference step."""
+
+
 class _Runner:
     def __init__(self, model: Model, observe: str, opt: CriticalSpeedOptions, result: CriticalSpeedResult,
                  progress=None, pool=None):
@@ -252,6 +256,9 @@ class _Runner:
         # step (s) at which a run that derailed or failed at an automatically chosen larger step is
         # repeated before its outcome counts (None: no repetition)
         self.fallback_step: float | None = None
+        # step (s) at which the final bracket of a search run at a larger automatic step is checked
+        # (None: no check; see _bisect)
+        self.verify_step: float | None = None
 
     def _simulate(self, t: float, x: np.ndarray, v: float):
         """One run of ``t`` (s) from ``x`` at ``v`` (m/s) with the options' integrator; a run that
@@ -416,6 +423,17 @@ def _bisect(r: _Runner, v_lo: float, v_hi: float, hunts, describe: str, hunts_ma
             v_lo, v_hi = (speeds[j - 1] if j > 0 else v_lo), speeds[j]
         else:
             v_lo = speeds[-1]
+    if r.verify_step:
+        # the bracket found at the automatic step must hold at the reference step: hunting at v_hi, not
+        # at v_lo (measured: the Manchester bogie at R = 2000 m, 96.94 m/s at 2 ms, 78.50 m/s at 0.25 ms)
+        ref, r.verify_step, r.fallback_step = r.verify_step, None, None
+        auto = r.res.run.get("step_choice", {}).get("step_s", r.opt.step)
+        r.opt = replace(r.opt, step=ref)
+        at_hi, at_lo = hunts(v_hi), hunts(v_lo)
+        r.res.run["step_verified"] = {"v_hi_m_s": float(v_hi), "v_lo_m_s": float(v_lo), "at_hi": at_hi, "at_lo": at_lo}
+        if at_hi != "hunting" or at_lo == "hunting":
+            raise StepMismatch(f"the bracket [{v_lo:.2f}, {v_hi:.2f}] m/s found with the {auto * 1e3:g} ms step gave "
+                               f"{at_hi} / {at_lo} at {r.opt.step * 1e3:g} ms")
     r.res.v_nonlinear = float(v_hi)
     r.res.status = "converged"
     r.res.message = f"{describe} down to {v_hi:.2f} m/s, none at {v_lo:.2f} m/s (resolution {r.opt.resolution} m/s)"
