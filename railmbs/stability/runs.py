@@ -259,6 +259,7 @@ class _Runner:
         # step (s) at which the final bracket of a search run at a larger automatic step is checked
         # (None: no check; see _bisect)
         self.verify_step: float | None = None
+        self.starts: dict[float, np.ndarray] = {}  # the start state of the latest run at each speed (m/s)
 
     def _simulate(self, t: float, x: np.ndarray, v: float):
         """One run of ``t`` (s) from ``x`` at ``v`` (m/s) with the options' integrator; a run that
@@ -296,6 +297,8 @@ class _Runner:
         if self.pool is None:
             return [self.run(v, x, tag)[:3] for v, x in tasks]
         pos = self.model.position
+        for v, x in tasks:
+            self.starts[float(v)] = np.asarray(x)
         done = self.pool.map(_worker_run, [(self.opt, self.observe, float(v), np.asarray(x), pos, tag,
                                             self.fallback_step) for v, x in tasks])
         out = []
@@ -316,6 +319,7 @@ class _Runner:
 
     def run(self, v: float, state: np.ndarray, tag: str = ""):
         """Run at speed v from state, extending while the motion still grows or decays."""
+        self.starts[float(v)] = np.asarray(state)
         x = state
         confirmed, previous, elapsed = 0, None, 0.0
         for _ in range(self.opt.max_extensions + 1):
@@ -423,13 +427,17 @@ def _bisect(r: _Runner, v_lo: float, v_hi: float, hunts, describe: str, hunts_ma
             v_lo, v_hi = (speeds[j - 1] if j > 0 else v_lo), speeds[j]
         else:
             v_lo = speeds[-1]
-    if r.verify_step:
-        # the bracket found at the automatic step must hold at the reference step: hunting at v_hi, not
-        # at v_lo (measured: the Manchester bogie at R = 2000 m, 96.94 m/s at 2 ms, 78.50 m/s at 0.25 ms)
+    if r.verify_step and float(v_hi) in r.starts and float(v_lo) in r.starts:
+        # the bracket found at the automatic step must hold at the reference step: the runs that decided
+        # it, from their own start states, hunting at v_hi and not at v_lo (measured: the Manchester
+        # bogie at R = 2000 m, 96.94 m/s at 2 ms, 78.50 m/s at 0.25 ms). Not the bisection's hunts(),
+        # whose next run starts from the end of the last: near a fold a second run at v_hi can collapse
+        # whatever the step (the lingering of the motion there)
         ref, r.verify_step, r.fallback_step = r.verify_step, None, None
         auto = r.res.run.get("step_choice", {}).get("step_s", r.opt.step)
         r.opt = replace(r.opt, step=ref)
-        at_hi, at_lo = hunts(v_hi), hunts(v_lo)
+        x_hi, x_lo = r.starts[float(v_hi)], r.starts[float(v_lo)]
+        at_hi, at_lo = (st for st, _, _ in r.run_many([(v_hi, x_hi), (v_lo, x_lo)], "step check"))
         r.res.run["step_verified"] = {"v_hi_m_s": float(v_hi), "v_lo_m_s": float(v_lo), "at_hi": at_hi, "at_lo": at_lo}
         if at_hi != "hunting" or at_lo == "hunting":
             raise StepMismatch(f"the bracket [{v_lo:.2f}, {v_hi:.2f}] m/s found with the {auto * 1e3:g} ms step gave "
