@@ -75,16 +75,20 @@ def test_linear_scan_ends_where_the_steady_state_is_lost():
         "no steady state to linearise at")
 
 
-def test_continuation_repeats_a_derailed_start_lower(cooperrider):
-    """On a table cut at 6.5 mm the S1002 wheelset's limit cycle leaves it (numerical derailment)
-    from 90 m/s up; hunting at 80 m/s stays at 2.7 mm. A continuation started at 100 m/s reports
-    the derailed starts and continues from the first start that hunts."""
-    cr = cooperrider
+def _cut_table_wheelset(cr):
+    """The elastic S1002 wheelset on a table cut at 6.5 mm (its limit cycle leaves it from 90 m/s up)."""
     ws = Wheelset("wheelset", cr.M_WS, cr.I_WS, (0.0, 0.0, cr.R0), free=("y", "yaw", "pitch"), r0=cr.R0)
     veh = restrained_wheelset(ws, TableContact(cr.contact_table(2e-5, 0.0065), E=cr.E_STEEL, nu=cr.NU),
                               CreepLawSpec("she", cr.G_PHYSICAL, cr.NU, cr.MU), ky=2 * cr.K1,
                               kpsi=2 * cr.K2 * cr.S1**2, wheel_load=66602.3)
-    m = assemble(veh, 30.0)
+    return assemble(veh, 30.0)
+
+
+def test_continuation_repeats_a_derailed_start_lower(cooperrider):
+    """On a table cut at 6.5 mm the S1002 wheelset's limit cycle leaves it (numerical derailment)
+    from 90 m/s up; hunting at 80 m/s stays at 2.7 mm. A continuation started at 100 m/s reports
+    the derailed starts and continues from the first start that hunts."""
+    m = _cut_table_wheelset(cooperrider)
     opt = CriticalSpeedOptions(t_run=2.0, speed_step=10.0, resolution=1.0)
     res = nonlinear_critical_speed(m, "continuation", v_start=100.0, options=opt)
     assert res.states[:3] == ["derailed (start)", "derailed (start)", "hunting (start)"]
@@ -100,12 +104,7 @@ def test_a_run_derailed_at_a_larger_automatic_step_is_repeated_at_the_reference_
     later runs use 0.25 ms."""
     from railmbs.stability.runs import CriticalSpeedResult, _Runner
 
-    cr = cooperrider
-    ws = Wheelset("wheelset", cr.M_WS, cr.I_WS, (0.0, 0.0, cr.R0), free=("y", "yaw", "pitch"), r0=cr.R0)
-    veh = restrained_wheelset(ws, TableContact(cr.contact_table(2e-5, 0.0065), E=cr.E_STEEL, nu=cr.NU),
-                              CreepLawSpec("she", cr.G_PHYSICAL, cr.NU, cr.MU), ky=2 * cr.K1,
-                              kpsi=2 * cr.K2 * cr.S1**2, wheel_load=66602.3)
-    m = assemble(veh, 30.0)
+    m = _cut_table_wheelset(cooperrider)
     opt = CriticalSpeedOptions(t_run=2.0, solver="implicit", step=0.02, max_extensions=0)
     from railmbs.stability import disturbed_everywhere
 
