@@ -361,7 +361,7 @@ class _Runner:
 
 
 def _worker_run(model: Model, opt: CriticalSpeedOptions, observe: str, v: float, state: np.ndarray, position: float,
-                tag: str, fallback_step: float | None = None) -> tuple[str, float, np.ndarray, str, float, int]:
+                tag: str, fallback_step: float | None = None) -> tuple[str, float, np.ndarray, str, float, bool]:
     """One :meth:`_Runner.run` on a worker's model from route ``position`` (m): (state, amplitude,
     final state, the run's label, simulated s, whether it fell back to ``fallback_step``)."""
     model.speed.s0 = float(position)
