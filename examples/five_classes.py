@@ -149,7 +149,6 @@ def plot(table: pd.DataFrame, path: Path) -> None:
             ax.annotate(STATUS_LETTER.get(s_, "?"), (rr, band - 2.2 * k), color=line.get_color(), fontsize=8,
                         ha="center", va="center")
     top = ax.get_ylim()[1]
-    ax.set_ylim(band - 2.2 * len(CLASSES), top)
     ax.axhline(band + 1.5, color="gray", lw=0.5)
     ax.plot([], [], "o", mfc="none", color="gray", label="hollow: unreliable (see the message)")
     ax.plot([], [], " ", label="letters: no v_n, N not found, D derailed, F failed")

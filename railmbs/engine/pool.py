@@ -100,10 +100,7 @@ class ModelPool:
 
 def _start_worker(payload: bytes) -> None:
     global _WORKER_MODEL
-    from .model import assemble
-
-    vehicle, route, speed = pickle.loads(payload)
-    _WORKER_MODEL = assemble(vehicle, speed, route=route)
+    _WORKER_MODEL = worker_model(payload)
 
 
 def _run(task: tuple) -> tuple[np.ndarray, str, str]:

@@ -35,19 +35,11 @@ def _sweep(r: _Runner, v_start: float) -> None:
         return [decide(done[i * m:(i + 1) * m]) for i in range(len(speeds))]
 
     def hunts_at(v):
-        if r.pool is not None:
-            # as many start states at once as there are workers; stop at the first chunk that decides
-            for i in range(0, len(states), r.slots):
-                done = r.run_many([(v, x0) for x0 in states[i:i + r.slots]], "sweep")
-                st, x = decide(done)
-                if st != "decayed":
-                    return st, x
-            return "decayed", None
-        for x0 in states:
-            st, amp, x, _ = r.run(v, x0, "sweep")
-            if st in ("derailed", "failed"):
-                return st, None
-            if st == "hunting":
+        # as many start states at once as there are workers (one by one without a pool); stop at the
+        # first chunk that decides
+        for i in range(0, len(states), r.slots):
+            st, x = decide(r.run_many([(v, x0) for x0 in states[i:i + r.slots]], "sweep"))
+            if st != "decayed":
                 return st, x
         return "decayed", None
 
