@@ -73,10 +73,22 @@ STRAIGHT_OPTIONS = {
 }
 
 
+#: options in curves only, per class: the curving cycles of the classes without dry friction are 0.03-0.2 mm near v_n,
+#: at the 0.1 mm default threshold (the 2026-12-20 table had five such points 'unreliable'), so they take the
+#: curve threshold validated on the published-model row (1e-6 m, 8 s runs, one confirming run; measured on the
+#: Manchester bogie at R = 4000 m: 31.61 m/s converged against 'unreliable' 31.76 m/s with the default). The
+#: friction vehicles keep the default (not tried with 1e-6 m: their runs are at 0.25 ms and cost the most, and the
+#: wagons' friction-sustained 0.3 mm oscillation already persists to 10 m/s on straight track at 0.1 mm)
+CURVE = {"decay_threshold": 1e-6, "t_run": 8.0, "confirm_runs": 1}
+CURVE_OPTIONS = {"passenger bogie (Cooperrider, our S1002/UIC60 table)": CURVE,
+                 "passenger bogie (Manchester 1)": CURVE, "four-axle car (Manchester 1)": CURVE}
+
+
 def study_spec(quick: bool = False) -> StudySpec:
     tracks = ("curve:R=600,h=0.15000", "straight") if quick else five_objects_tracks()
     vehicles = tuple(VehicleCase(target, label, tuple(params.items()), tuple(opts.items()),
-                                 tuple(STRAIGHT_OPTIONS.get(label, {}).items()))
+                                 tuple(STRAIGHT_OPTIONS.get(label, {}).items()),
+                                 tuple(CURVE_OPTIONS.get(label, {}).items()))
                      for label, target, params, opts, _ in CLASSES)
     return StudySpec(vehicles, tracks, ("continuation",), options=tuple(OPTIONS.items()), name="five_classes")
 
@@ -111,6 +123,8 @@ def comparison(table: pd.DataFrame) -> pd.DataFrame:
         for _, p in t.sort_values("R_m").iterrows():
             key = "ST" if math.isinf(p["R_m"]) else f"R={p['R_m']:g}"
             row[key] = f"{p['v_nonlinear_m_s']:.1f}" if p["status"] == "converged" else p["status"]
+            if p["status"] == "derailed" and np.isfinite(p.get("v_derailment_m_s", np.nan)):
+                row[key] = f"{p['v_derailment_m_s']:.1f}*"  # the published tables' mark of a derailment speed
         v = np.where(t["status"] == "converged", t["v_nonlinear_m_s"], np.nan)
         row["shape"] = shape(t["R_m"].to_numpy(float), v.astype(float))
         row["published object"] = obj
@@ -132,7 +146,8 @@ def plot(table: pd.DataFrame, path: Path) -> None:
     r_st = 2.0 * (finite.max() if len(finite) else 10_000.0)  # straight track drawn right of the largest radius
     fig, ax = plt.subplots(figsize=(12, 5.5))
     # converged: filled markers joined by lines; unreliable (a v_n the result itself doubts): hollow
-    # markers; no v_n (not_found, derailed, failed): a letter per class in a band below, in its colour
+    # markers; a derailment speed (derailed, the start's derailment bisected): a cross; no v_n otherwise
+    # (not_found, derailed, failed): a letter per class in a band below, in its colour
     vals = table["v_nonlinear_m_s"].to_numpy(float)
     band = float(np.nanmin(np.where(np.isfinite(vals), vals, np.nan), initial=100.0)) - 4.0
     for k, (label, *_) in enumerate(CLASSES):
@@ -145,12 +160,17 @@ def plot(table: pd.DataFrame, path: Path) -> None:
         line, = ax.plot(r, np.where(st == "converged", v, np.nan), "o-", label=label)
         doubt = (st == "unreliable") & np.isfinite(v)
         ax.plot(r[doubt], v[doubt], "o", mfc="none", color=line.get_color())
-        for rr, s_ in zip(r[~(st == "converged") & ~doubt], st[~(st == "converged") & ~doubt], strict=True):
+        vd = t["v_derailment_m_s"].to_numpy(float) if "v_derailment_m_s" in t else np.full(len(t), np.nan)
+        derail = (st == "derailed") & np.isfinite(vd)
+        ax.plot(r[derail], vd[derail], "x", color=line.get_color(), ms=8)
+        rest = ~(st == "converged") & ~doubt & ~derail
+        for rr, s_ in zip(r[rest], st[rest], strict=True):
             ax.annotate(STATUS_LETTER.get(s_, "?"), (rr, band - 2.2 * k), color=line.get_color(), fontsize=8,
                         ha="center", va="center")
     top = ax.get_ylim()[1]
     ax.axhline(band + 1.5, color="gray", lw=0.5)
     ax.plot([], [], "o", mfc="none", color="gray", label="hollow: unreliable (see the message)")
+    ax.plot([], [], "x", color="gray", label="x: derailment speed of the start (no hunting found below it)")
     ax.plot([], [], " ", label="letters: no v_n, N not found, D derailed, F failed")
     ax.set_xscale("log")
     ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())

@@ -270,6 +270,7 @@ def critical_summary(name: str, lin, res) -> str:
         f"  vehicle                 {name}",
         f"  linear critical speed   {fmt(lin.v_linear)}" + (f", {f:.2f} Hz" if f == f else ""),
         f"  nonlinear critical v_n  {fmt(res.v_nonlinear)}  [{res.method}, resolution {res.resolution:g} m/s]",
+        *([f"  start derails from     {fmt(res.v_derailment)}"] if res.v_derailment == res.v_derailment else []),
         f"  status                  {res.status}: {res.message}",
         f"  runs                    {len(res.speeds)}" if res.method != "orbit" else
         f"  orbits                  {len(res.speeds)} on {len(res.branches)} branch(es), "

@@ -196,3 +196,30 @@ def test_route_position_follows_the_speed_program():
     t_min = (0.1 - 10.0) / -2.0
     assert slow.distance(10.0) == pytest.approx(10.0 * t_min - t_min**2 + 0.1 * (10.0 - t_min))
     assert slow(10.0) == 0.1 and slow.acceleration(10.0) == 0.0
+
+
+def test_search_start_states_are_the_curving_state_at_the_run_speed():
+    """A search's start disturbance on a curve displaces the stationary curving state at the run's
+    speed, not the model's equilibrium at its assembly speed: for the suspended conical wheelset of
+    the test above (assembled at 10 m/s), the runner's steady state at 20 m/s is the closed-form
+    quasi-static (y, psi) at 20 m/s, and the start state adds the disturbance to it."""
+    import math as _math
+
+    from railmbs.stability.runs import CriticalSpeedOptions, CriticalSpeedResult, _Runner
+
+    R, f, ky, kpsi = 1000.0, 1e7, 1e6, 1e6
+    veh = restrained_wheelset(_wheelset(), ConicalContact(LAM, L0), LinearCreep(f, f), ky=ky, kpsi=kpsi,
+                              cy=2e4, cpsi=2e4)
+    m = assemble(veh, 10.0, route=Route.constant_curve(R))
+    A = np.array([[ky, -2 * f], [2 * f * L0 * LAM / R0, kpsi]])
+    iy, ipsi = m.index("ws.y"), m.index("ws.yaw")
+    r = _Runner(m, "ws.y", CriticalSpeedOptions(), CriticalSpeedResult(_math.nan, _math.nan, "", 0.1))
+    for V in (10.0, 20.0):
+        y, psi = np.linalg.solve(A, [-M_WS * V**2 / R, -2 * f * L0**2 / R])
+        x = r.steady(V)
+        assert x[iy] == pytest.approx(y, rel=1e-6) and x[ipsi] == pytest.approx(psi, rel=1e-6)
+    y10 = np.linalg.solve(A, [-M_WS * 10.0**2 / R, -2 * f * L0**2 / R])[0]
+    assert m.equilibrium[iy] == pytest.approx(y10, rel=1e-6)  # the model's own equilibrium is untouched
+    start = r.disturbed(20.0, 1e-3)
+    assert start[iy] == pytest.approx(r.steady(20.0)[iy] + 1e-3, abs=1e-12)
+    assert start[ipsi] == r.steady(20.0)[ipsi]

@@ -434,3 +434,30 @@ def test_v_n_above_the_linear_critical_speed_is_unreliable():
     not_found = CriticalSpeedResult(115.735, 110.22, "continuation", 0.25, status="not_found", message="x")
     _check_above_linear(not_found)
     assert not_found.status == "not_found"
+
+
+def test_continuation_bisects_the_derailment_speed_when_no_start_hunts(cooperrider):
+    """On a table cut at 0.25 mm the wheelset's cycles (0.28 mm at the fold near 42 m/s, 2.7 mm at
+    80 m/s) leave the table, and measured from 0.2 mm the start derails from 79.4 m/s up and decays
+    at 78.75 m/s and below in 2 s runs: no periodic solution is found. The continuation
+    steps down until a start decays, then bisects the speed at which the start derails; the result
+    is ``derailed`` with that speed (a derailment speed, not a critical speed), within the
+    resolution of the highest start that did not derail."""
+    ws = Wheelset("wheelset", cooperrider.M_WS, cooperrider.I_WS, (0.0, 0.0, cooperrider.R0),
+                  free=("y", "yaw", "pitch"), r0=cooperrider.R0)
+    veh = restrained_wheelset(ws, TableContact(cooperrider.contact_table(2e-5, 0.00025), E=cooperrider.E_STEEL,
+                                               nu=cooperrider.NU),
+                              CreepLawSpec("she", cooperrider.G_PHYSICAL, cooperrider.NU, cooperrider.MU),
+                              ky=2 * cooperrider.K1, kpsi=2 * cooperrider.K2 * cooperrider.S1**2, wheel_load=66602.3)
+    m = assemble(veh, 30.0)
+    opt = CriticalSpeedOptions(t_run=2.0, speed_step=10.0, resolution=1.0, disturbance=2e-4, v_min=10.0)
+    res = nonlinear_critical_speed(m, "continuation", v_start=100.0, options=opt)
+    assert res.status == "derailed" and math.isnan(res.v_nonlinear), res.message
+    assert "derailment speed" in res.message
+    assert not any(s.startswith("hunting") for s in res.states)
+    derailed = [v for v, s in zip(res.speeds, res.states, strict=True) if s.startswith("derailed")]
+    calm = [v for v, s in zip(res.speeds, res.states, strict=True) if not s.startswith("derailed")]
+    assert res.v_derailment == min(derailed)
+    below = max(v for v in calm if v < res.v_derailment)
+    assert 0 < res.v_derailment - below <= opt.resolution
+    assert res.states[0] == "derailed (start)" and any(s.endswith("(derailment bisection)") for s in res.states)

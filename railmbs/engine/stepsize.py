@@ -62,17 +62,17 @@ def envelope_and_frequency(tr: Trajectory, coordinate: str, window: float) -> tu
 def choose_implicit_step(model: Model, speed: float, state: np.ndarray | None = None, tolerance: float = 0.005,
                          candidates: tuple[float, ...] = CANDIDATES, reference_step: float = REFERENCE_STEP,
                          t_settle: float = 4.0, t_compare: float = 2.0, disturbance: float = 4.5e-3,
-                         rtol: float = 1e-6, atol: float = 1e-8) -> StepChoice:
+                         rtol: float = 1e-6, atol: float = 1e-8, start: np.ndarray | None = None) -> StepChoice:
     """The largest of ``candidates`` (s) whose run keeps the envelope and the frequency of the
     leading wheelset's lateral motion within ``tolerance`` (relative) of a run with
     ``reference_step`` (s), both over ``t_compare`` (s) from the same state at ``speed`` (m/s).
 
     That state is ``state`` or, by default, the end of a ``t_settle`` (s) reference-step run from a
-    lateral ``disturbance`` (m) of the first wheelset, so the comparison is made on the motion the
-    search will see (hunting above the critical speed, a decay below). A motion that has decayed below
-    1 um is compared by its envelope only (no frequency to measure). A vehicle with dry-friction
-    elements (:data:`FRICTION_ELEMENTS`) keeps ``reference_step`` (status ``reference``). The model's
-    route position is restored afterwards."""
+    lateral ``disturbance`` (m) of the first wheelset (or from the state ``start``), so the comparison
+    is made on the motion the search will see (hunting above the critical speed, a decay below). A
+    motion that has decayed below 1 um is compared by its envelope only (no frequency to measure). A
+    vehicle with dry-friction elements (:data:`FRICTION_ELEMENTS`) keeps ``reference_step`` (status
+    ``reference``). The model's route position is restored afterwards."""
     if not 0 < tolerance < 1:
         raise ValueError(f"tolerance must lie in (0, 1) (relative), got {tolerance}")
     if not (reference_step > 0 and all(h > 0 for h in candidates)):
@@ -90,7 +90,7 @@ def choose_implicit_step(model: Model, speed: float, state: np.ndarray | None = 
     kw = {"speed": speed, "solver": "implicit", "rtol": rtol, "atol": atol, "output_step": 0.002}
     try:
         if state is None:
-            x0 = model.disturbed_state(**{f"{wheelsets[0]}__y": disturbance})
+            x0 = model.disturbed_state(**{f"{wheelsets[0]}__y": disturbance}) if start is None else start
             settle = simulate(model, t_settle, x0, max_step=reference_step, position=s0, **kw)
             if settle.status != "completed":
                 return StepChoice(reference_step, "failed", f"the settling run {settle.status}: {settle.message}")

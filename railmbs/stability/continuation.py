@@ -1,7 +1,9 @@
 """Continuation: a series of runs at decreasing speeds, each starting from the final state of the
 last; once the hunting dies out, bisection between the last hunting and the first decayed speed
 (always restarting from the hunting state) down to ``resolution``. A start run that derails is
-repeated up to :data:`START_RETRIES` speed steps lower (the message says so). With a pool of
+repeated a speed step lower, down to ``v_min`` (the message says so); when the first start that does
+not derail does not hunt either, the start's derailment speed is bisected and is the result
+(``derailed``, :func:`~railmbs.stability.runs._start_hunting`). With a pool of
 workers the bisection tries several speeds per round, all from the lowest hunting state so far.
 The descent itself is sequential (each run starts where the last ended)."""
 
@@ -9,11 +11,9 @@ from __future__ import annotations
 
 from .runs import _bisect, _Runner, _start_hunting
 
-START_RETRIES = 3  # a start run that derails is repeated up to this many speed steps lower
-
 
 def _continuation(r: _Runner, v_start: float) -> None:
-    x = _start_hunting(r, v_start, retries=START_RETRIES)
+    x = _start_hunting(r, v_start, retries=None)
     if x is None:
         return
     v_start = r.started

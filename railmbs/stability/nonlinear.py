@@ -92,9 +92,13 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
     res.versions = {"railmbs": __version__, "exudyn": exudyn.config.Version()}
     obs = _observed(model, observe)
     res.run["observe"] = obs
+    runner = _Runner(model, obs, opt, res, progress)
     if opt.step == "auto" and method != "orbit":
+        # the settling run starts where the search's first run does (on a curve: from the curving state at v_start)
+        first = disturbed_everywhere(model, 0.0, runner.steady(v_start))
+        first[model.index(f"{model.vehicle.wheelsets[0].name}.y")] += opt.disturbance
         choice = choose_implicit_step(model, v_start, tolerance=opt.step_tolerance, t_settle=opt.t_run,
-                                      disturbance=opt.disturbance, rtol=opt.rtol, atol=opt.atol)
+                                      disturbance=opt.disturbance, rtol=opt.rtol, atol=opt.atol, start=first)
         res.run["step_choice"] = {"step_s": choice.step, "status": choice.status, "message": choice.message,
                                   "errors": {f"{h:g}": list(e) for h, e in choice.errors.items()}}
         opt = replace(opt, step=choice.step)
@@ -105,7 +109,7 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
 
         pool = ModelPool(model, executor, workers, scheduler)
         res.run["workers"] = {"executor": pool.executor.kind, "slots": pool.slots}
-    runner = _Runner(model, obs, opt, res, progress, pool)
+    runner.opt, runner.pool = opt, pool
     if "step_choice" in res.run and opt.step > REFERENCE_STEP:
         runner.fallback_step = runner.verify_step = REFERENCE_STEP
     res.run["simulated_s"] = 0.0

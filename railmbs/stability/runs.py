@@ -137,7 +137,9 @@ class CriticalSpeedResult:
     ``not_found``, ``derailed``, ``failed`` or ``unreliable`` (``orbit``: not a located fold; run
     methods: the hunting amplitude at v_n near ``decay_threshold``); ``message``; ``run``: the
     full run description; ``versions`` of railmbs and Exudyn; ``branches``: the periodic branches
-    of ``orbit`` (:class:`~railmbs.stability.orbit.Branch`).
+    of ``orbit`` (:class:`~railmbs.stability.orbit.Branch`); ``v_derailment`` (m/s): the lowest
+    speed at which the start disturbance derailed the vehicle (nan when no start derailed; with
+    status ``derailed`` and no v_n: the derailment speed before any periodic solution).
     """
 
     v_nonlinear: float
@@ -148,6 +150,7 @@ class CriticalSpeedResult:
     amplitudes: list = field(default_factory=list)
     states: list = field(default_factory=list)
     status: str = "not_found"
+    v_derailment: float = float("nan")
     message: str = ""
     run: dict = field(default_factory=dict)
     versions: dict = field(default_factory=dict)
@@ -161,7 +164,7 @@ class CriticalSpeedResult:
         branches = [b.summary() for b in self.branches]
         d = asdict(replace(self, branches=[]))
         d["branches"] = branches
-        for k in ("v_nonlinear", "v_linear"):
+        for k in ("v_nonlinear", "v_linear", "v_derailment"):
             d[k] = None if not math.isfinite(d[k]) else d[k]
         return d
 
@@ -221,12 +224,13 @@ def start_disturbances(options: CriticalSpeedOptions) -> list[float]:
     return amps + [-a for a in amps]
 
 
-def disturbed_everywhere(model: Model, amplitude: float) -> np.ndarray:
-    """Steady state with every body's lateral coordinate (if free) displaced by ``amplitude`` (m).
+def disturbed_everywhere(model: Model, amplitude: float, state: np.ndarray | None = None) -> np.ndarray:
+    """Steady state (``state``, default the model's equilibrium) with every body's lateral coordinate
+    (if free) displaced by ``amplitude`` (m).
 
     A wheelset free in z and roll (elastic contact) is moved along the rails: its height and roll
     change as the table's rigid contact does, so the disturbance does not start with an impact."""
-    x = model.state_vector()
+    x = model.state_vector() if state is None else np.array(state, float)
     free = set(model.free)
     for b in model.vehicle.bodies:
         i = model.index(f"{b.name}.y")
@@ -260,6 +264,36 @@ class _Runner:
         # (None: no check; see _bisect)
         self.verify_step: float | None = None
         self.starts: dict[float, np.ndarray] = {}  # the start state of the latest run at each speed (m/s)
+        self._steady: dict[float, np.ndarray] = {}  # the steady curving state at each speed (m/s), see steady()
+
+    def steady(self, v: float) -> np.ndarray:
+        """The steady motion at ``v`` (m/s) that start disturbances displace: on a curved track the
+        stationary curving state at that speed (solved once per speed, from the model's equilibrium),
+        elsewhere the model's equilibrium (it does not depend on the speed). The model's equilibrium on
+        a curve is the curving state at the assembly speed (``v_min`` in a study): a start from it at a
+        higher speed adds the swing out to that speed's curving position to the disturbance (measured:
+        the Manchester car at R = 1200 m, 75 m/s, the leading wheelset 1.4 mm further out; the 4.5 mm
+        start from the 10 m/s state derailed at 0.40 s). Where the curving state is not found the
+        model's equilibrium is used and ``res.run["no_curving_state_m_s"]`` lists the speed."""
+        if not self.model.track_is_curved():
+            return self.model.state_vector()
+        key = float(v)
+        if key not in self._steady:
+            from ..engine.solve import steady_state
+
+            pos = self.model.position
+            try:
+                self._steady[key] = np.concatenate(steady_state(self.model, key, state=self.model.state_vector()))
+            except RuntimeError:
+                self.res.run.setdefault("no_curving_state_m_s", []).append(key)
+                self._steady[key] = self.model.state_vector()
+            self.model.speed.s0 = pos
+        return self._steady[key]
+
+    def disturbed(self, v: float, amplitude: float) -> np.ndarray:
+        """Start state of a run at ``v`` (m/s): :meth:`steady` with every body displaced laterally by
+        ``amplitude`` (m; :func:`disturbed_everywhere`)."""
+        return disturbed_everywhere(self.model, amplitude, self.steady(v))
 
     def _simulate(self, t: float, x: np.ndarray, v: float):
         """One run of ``t`` (s) from ``x`` at ``v`` (m/s) with the options' integrator; a run that
@@ -372,30 +406,68 @@ def _worker_run(model: Model, opt: CriticalSpeedOptions, observe: str, v: float,
             "step_fallback" in r.res.run)
 
 
-def _start_hunting(r: _Runner, v_start: float, retries: int = 0):
+def _start_hunting(r: _Runner, v_start: float, retries: int | None = 0):
     """Final state of a run from the start disturbance at ``v_start`` (m/s) if it hunts, else None
-    with the reason in the result. With ``retries``, a start run that derails is repeated up to that
-    many times ``speed_step`` lower (a violent limit cycle far above the linear speed can climb the
-    flange); the speed it started at is ``r.started``, the derailed ones are in
-    ``res.run["derailed_starts"]``."""
-    v = v_start
-    for k in range(retries + 1):
-        st, amp, x, _ = r.run(v, disturbed_everywhere(r.model, r.opt.disturbance), "start")
-        if st != "derailed" or k == retries or v - r.opt.speed_step <= r.opt.v_min:
+    with the reason in the result. With ``retries`` (None: no limit above ``v_min``), a start run
+    that derails is repeated up to that many times ``speed_step`` lower (a violent limit cycle far
+    above the linear speed, or a curve far above its balance speed, can make the start climb the
+    flange); the derailed speeds are in ``res.run["derailed_starts"]``. When the first start that
+    does not derail does not hunt either, the speed at which the start derails is bisected to the
+    resolution (:func:`_derailment_speed`): a run there that hunts starts the search from it, else
+    the result is ``derailed`` with ``v_derailment`` set (numerical derailment before any periodic
+    solution, the published studies' derailment speed). The speed the search starts at is
+    ``r.started``."""
+    v, derailed = v_start, []
+    while True:
+        st, amp, x, _ = r.run(v, r.disturbed(v, r.opt.disturbance), "start")
+        if st != "derailed" or (retries is not None and len(derailed) >= retries) or v - r.opt.speed_step < r.opt.v_min:
             break
-        r.res.run.setdefault("derailed_starts", []).append(float(v))
+        derailed.append(float(v))
         v -= r.opt.speed_step
+    if derailed:
+        r.res.run["derailed_starts"] = derailed
+        r.res.v_derailment = derailed[-1]
+    if st not in ("derailed", "failed", "hunting") and derailed:
+        v, st, x = _derailment_speed(r, v, derailed[-1])
     r.started = v
     if st in ("derailed", "failed"):
         lower = f" (and at every start down to {v:.2f} m/s)" if v < v_start else ""
         r.res.status, r.res.message = st, f"the first run at {v_start:.2f} m/s ended {st}{lower}"
+        if st == "derailed" and not math.isnan(r.res.v_derailment):
+            r.res.message = (f"the {r.opt.disturbance * 1e3:.1f} mm start derails at and above "
+                             f"{r.res.v_derailment:.2f} m/s and does not hunt at {v:.2f} m/s: numerical derailment "
+                             f"before any periodic solution (a derailment speed, not a critical speed)")
         return None
     if st != "hunting":
         r.res.status = "not_found"
         r.res.message = (f"no hunting at the start speed {v:.2f} m/s from a {r.opt.disturbance * 1e3:.1f} mm "
-                         f"disturbance; start above the linear critical speed")
+                         f"disturbance; ")
+        v_lin = r.res.v_linear
+        if math.isfinite(v_lin) and v > v_lin:
+            r.res.message += (f"the steady motion is unstable there (linear critical speed {v_lin:.2f} m/s), so the "
+                              f"motion settles on a cycle below decay_threshold ({r.opt.decay_threshold * 1e3:g} mm) "
+                              f"or grows too slowly for t_run ({r.opt.t_run:g} s)")
+        else:
+            r.res.message += "start above the linear critical speed"
         return None
     return x
+
+
+def _derailment_speed(r: _Runner, v_lo: float, v_hi: float):
+    """Bisect [``v_lo`` (the start does not derail, does not hunt), ``v_hi`` (it derails)] (m/s) to
+    the resolution with runs from the start disturbance: (speed, state, final state) of the first run
+    that hunts, or (``v_lo``, ``derailed``, None) with ``r.res.v_derailment`` the lowest speed at
+    which the start derailed."""
+    while v_hi - v_lo > r.opt.resolution:
+        v = 0.5 * (v_lo + v_hi)
+        st, _, x, _ = r.run(v, r.disturbed(v, r.opt.disturbance), "derailment bisection")
+        if st == "hunting" or st == "failed":
+            return v, st, x
+        if st == "derailed":
+            v_hi = r.res.v_derailment = float(v)
+        else:
+            v_lo = v
+    return v_lo, "derailed", None
 
 
 def _bisect(r: _Runner, v_lo: float, v_hi: float, hunts, describe: str, hunts_many=None, per_speed: int = 1):

@@ -11,16 +11,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from .runs import _bisect, _Runner, disturbed_everywhere, start_disturbances
+from .runs import _bisect, _Runner, start_disturbances
 
 
-def _sweep_states(r: _Runner) -> list[np.ndarray]:
-    return [disturbed_everywhere(r.model, a) for a in start_disturbances(r.opt)]
+def _sweep_states(r: _Runner, v: float) -> list[np.ndarray]:
+    """The start states at ``v`` (m/s): each start disturbance from the steady motion at that speed."""
+    return [r.disturbed(v, a) for a in start_disturbances(r.opt)]
 
 
 def _sweep(r: _Runner, v_start: float) -> None:
-    states = _sweep_states(r)
-
     def decide(outcomes):
         for st, _, x in outcomes:
             if st in ("derailed", "failed"):
@@ -30,13 +29,14 @@ def _sweep(r: _Runner, v_start: float) -> None:
         return "decayed", None
 
     def hunts_many(speeds):
-        done = r.run_many([(v, x0) for v in speeds for x0 in states], "sweep")
-        m = len(states)
+        done = r.run_many([(v, x0) for v in speeds for x0 in _sweep_states(r, v)], "sweep")
+        m = len(start_disturbances(r.opt))
         return [decide(done[i * m:(i + 1) * m]) for i in range(len(speeds))]
 
     def hunts_at(v):
         # as many start states at once as there are workers (one by one without a pool); stop at the
         # first chunk that decides
+        states = _sweep_states(r, v)
         for i in range(0, len(states), r.slots):
             st, x = decide(r.run_many([(v, x0) for x0 in states[i:i + r.slots]], "sweep"))
             if st != "decayed":
@@ -65,4 +65,4 @@ def _sweep(r: _Runner, v_start: float) -> None:
         v_hi = v
     _bisect(r, v, v_hi, lambda vv: hunts_at(vv)[0],
             f"hunting from {'some' if r.opt.extended else 'the'} initial condition(s)",
-            hunts_many=lambda vs: [d[0] for d in hunts_many(vs)], per_speed=len(states))
+            hunts_many=lambda vs: [d[0] for d in hunts_many(vs)], per_speed=len(start_disturbances(r.opt)))

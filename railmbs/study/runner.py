@@ -26,8 +26,8 @@ from .store import PointStore
 
 #: columns of a study table, in order (units in the names; the grid parameters follow as param.NAME)
 COLUMNS = ("key", "vehicle", "target", "params", "track", "R_m", "h_m", "method", "v_linear_m_s",
-           "v_nonlinear_m_s", "status", "message", "linear_status", "hunting_frequency_hz", "runs", "simulated_s",
-           "wall_s", "options", "railmbs", "exudyn", "host")
+           "v_nonlinear_m_s", "v_derailment_m_s", "status", "message", "linear_status", "hunting_frequency_hz", "runs",
+           "simulated_s", "wall_s", "options", "railmbs", "exudyn", "host")
 #: columns that differ between two computations of the same point (timing, machine)
 VOLATILE = ("wall_s", "host")
 
@@ -44,8 +44,9 @@ def compute_point(point: StudyPoint) -> dict:
     from ..vehicle.loader import load_vehicle
 
     row = point.describe()
-    row.update({"v_linear_m_s": math.nan, "v_nonlinear_m_s": math.nan, "status": "failed", "message": "",
-                "linear_status": "", "hunting_frequency_hz": math.nan, "runs": 0, "simulated_s": 0.0,
+    row.update({"v_linear_m_s": math.nan, "v_nonlinear_m_s": math.nan, "v_derailment_m_s": math.nan,
+                "status": "failed", "message": "", "linear_status": "", "hunting_frequency_hz": math.nan, "runs": 0,
+                "simulated_s": 0.0,
                 "railmbs": __version__, "exudyn": exudyn.config.Version(), "host": platform.node()})
     wall = time.perf_counter()
     stage = "building the vehicle"
@@ -66,6 +67,7 @@ def compute_point(point: StudyPoint) -> dict:
                                    seed_speeds=tuple(extra["seed_speeds"]))
         runs = res.run.get("orbit_runs", len(res.speeds)) if point.method == "orbit" else len(res.speeds)
         row.update({"v_linear_m_s": float(lin.v_linear), "v_nonlinear_m_s": float(res.v_nonlinear),
+                    "v_derailment_m_s": float(res.v_derailment),
                     "status": res.status, "message": res.message, "linear_status": lin.status,
                     "hunting_frequency_hz": lin.frequency, "runs": int(runs),
                     "simulated_s": float(res.run.get("simulated_s", 0.0))})
