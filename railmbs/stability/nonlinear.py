@@ -127,6 +127,8 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
                 res.run["step_mismatch"] = str(why)
                 runner = _Runner(model, obs, replace(opt, step=REFERENCE_STEP), res, progress, pool)
                 res.status, res.message, res.v_nonlinear = "not_found", "", float("nan")
+                res.v_derailment = float("nan")
+                res.run.pop("derailed_starts", None)
                 methods[method](runner, v_start)
     except Exception as exc:  # noqa: BLE001 - keep what was computed, report the failure
         res.status, res.message = "failed", f"{type(exc).__name__}: {exc}"
