@@ -461,3 +461,22 @@ def test_continuation_bisects_the_derailment_speed_when_no_start_hunts(cooperrid
     below = max(v for v in calm if v < res.v_derailment)
     assert 0 < res.v_derailment - below <= opt.resolution
     assert res.states[0] == "derailed (start)" and any(s.endswith("(derailment bisection)") for s in res.states)
+
+
+def test_continuation_raises_a_first_start_above_the_linear_speed_that_does_not_hunt(flanged_wickens):
+    """Just above a Hopf point the motion from the start disturbance can take longer than the runs to
+    grow, or settle on a cycle below the decay threshold: a first start above the linear critical
+    speed that neither hunts nor derails is repeated up to two speed steps higher. Made to happen on
+    the flanged Wickens wheelset (V_c = 46.271 m/s) by giving v_linear = 40 m/s, so the starts at 42
+    and 45 m/s lie below V_c and decay; the one at 48 m/s hunts and the continuation finds V_c (the
+    result is then marked unreliable: v_n lies above the v_linear it was given)."""
+    m, v_c = flanged_wickens, 46.271
+    opt = CriticalSpeedOptions(t_run=8.0, speed_step=3.0, resolution=0.1, confirm_runs=1)
+    r = nonlinear_critical_speed(m, "continuation", v_start=42.0, v_linear=40.0, options=opt)
+    print(r.message)
+    assert r.run["raised_starts"] == [42.0, 45.0]
+    assert [st.split(" (")[0] for st in r.states[:3]][2] == "hunting" and r.speeds[:3] == [42.0, 45.0, 48.0]
+    assert not r.states[0].startswith("hunting") and not r.states[1].startswith("hunting")
+    assert abs(r.v_nonlinear - v_c) < 0.5 and "was repeated higher" in r.message
+    # the given v_linear contradicts the v_n found (measured 46.31 m/s), and the result says so
+    assert r.status == "unreliable" and "above the linear critical speed 40.00 m/s" in r.message

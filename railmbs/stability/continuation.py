@@ -11,9 +11,11 @@ from __future__ import annotations
 
 from .runs import _bisect, _Runner, _start_hunting
 
+START_RAISES = 2  # a first start above the linear speed that does not hunt is repeated up to this many steps higher
+
 
 def _continuation(r: _Runner, v_start: float) -> None:
-    x = _start_hunting(r, v_start, retries=None)
+    x = _start_hunting(r, v_start, retries=None, raises=START_RAISES)
     if x is None:
         return
     v_start = r.started

@@ -129,6 +129,7 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
                 res.status, res.message, res.v_nonlinear = "not_found", "", float("nan")
                 res.v_derailment = float("nan")
                 res.run.pop("derailed_starts", None)
+                res.run.pop("raised_starts", None)
                 methods[method](runner, v_start)
     except Exception as exc:  # noqa: BLE001 - keep what was computed, report the failure
         res.status, res.message = "failed", f"{type(exc).__name__}: {exc}"
@@ -138,6 +139,9 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
     if res.run.get("derailed_starts"):
         res.message += ("; the start run derailed at " + ", ".join(f"{v:.2f}" for v in res.run["derailed_starts"])
                         + " m/s and was repeated lower")
+    if res.run.get("raised_starts") and res.status != "not_found":
+        res.message += ("; the start did not hunt at " + ", ".join(f"{v:.2f}" for v in res.run["raised_starts"])
+                        + " m/s (above the linear critical speed) and was repeated higher")
     if "step_choice" in res.run:
         res.message += f"; {res.run['step_choice']['message']}"
     if "step_mismatch" in res.run:

@@ -406,7 +406,7 @@ def _worker_run(model: Model, opt: CriticalSpeedOptions, observe: str, v: float,
             "step_fallback" in r.res.run)
 
 
-def _start_hunting(r: _Runner, v_start: float, retries: int | None = 0):
+def _start_hunting(r: _Runner, v_start: float, retries: int | None = 0, raises: int = 0):
     """Final state of a run from the start disturbance at ``v_start`` (m/s) if it hunts, else None
     with the reason in the result. With ``retries`` (None: no limit above ``v_min``), a start run
     that derails is repeated up to that many times ``speed_step`` lower (a violent limit cycle far
@@ -415,25 +415,44 @@ def _start_hunting(r: _Runner, v_start: float, retries: int | None = 0):
     does not derail does not hunt either, the speed at which the start derails is bisected to the
     resolution (:func:`_derailment_speed`): a run there that hunts starts the search from it, else
     the result is ``derailed`` with ``v_derailment`` set (numerical derailment before any periodic
-    solution, the published studies' derailment speed). The speed the search starts at is
-    ``r.started``."""
-    v, derailed = v_start, []
+    solution, the published studies' derailment speed). With ``raises``, a first start above the
+    linear critical speed that neither hunts nor derails (just above a Hopf point the motion can
+    take longer than the runs to grow, or settle on a cycle below the decay threshold) is repeated
+    up to that many times ``speed_step`` higher (``res.run["raised_starts"]``). The speed the search
+    starts at is ``r.started``."""
+    v, derailed, raised = v_start, [], []
     while True:
         st, amp, x, _ = r.run(v, r.disturbed(v, r.opt.disturbance), "start")
         if st != "derailed" or (retries is not None and len(derailed) >= retries) or v - r.opt.speed_step < r.opt.v_min:
             break
         derailed.append(float(v))
         v -= r.opt.speed_step
+    v_lin = r.res.v_linear
+    while (st not in ("hunting", "derailed", "failed") and not derailed and len(raised) < raises
+           and math.isfinite(v_lin) and v > v_lin):
+        raised.append(float(v))
+        v += r.opt.speed_step
+        st, amp, x, _ = r.run(v, r.disturbed(v, r.opt.disturbance), "raised start")
+    if raised:
+        r.res.run["raised_starts"] = raised
+        if st == "derailed":  # the raised start climbed the flange: no start found between
+            r.res.status = "not_found"
+            r.res.message = (f"no hunting from a {r.opt.disturbance * 1e3:.1f} mm start at "
+                             + ", ".join(f"{u:.2f}" for u in raised) + f" m/s, and the start at {v:.2f} m/s derailed")
+            return None
     if derailed:
         r.res.run["derailed_starts"] = derailed
+    if st == "derailed":
+        r.res.v_derailment = float(v)  # every start from v_start down to here derailed
+    elif derailed:
         r.res.v_derailment = derailed[-1]
-    if st not in ("derailed", "failed", "hunting") and derailed:
-        v, st, x = _derailment_speed(r, v, derailed[-1])
+        if st not in ("failed", "hunting"):
+            v, st, x = _derailment_speed(r, v, derailed[-1])
     r.started = v
     if st in ("derailed", "failed"):
         lower = f" (and at every start down to {v:.2f} m/s)" if v < v_start else ""
         r.res.status, r.res.message = st, f"the first run at {v_start:.2f} m/s ended {st}{lower}"
-        if st == "derailed" and not math.isnan(r.res.v_derailment):
+        if st == "derailed" and derailed and v < derailed[-1]:
             r.res.message = (f"the {r.opt.disturbance * 1e3:.1f} mm start derails at and above "
                              f"{r.res.v_derailment:.2f} m/s and does not hunt at {v:.2f} m/s: numerical derailment "
                              f"before any periodic solution (a derailment speed, not a critical speed)")
@@ -442,11 +461,12 @@ def _start_hunting(r: _Runner, v_start: float, retries: int | None = 0):
         r.res.status = "not_found"
         r.res.message = (f"no hunting at the start speed {v:.2f} m/s from a {r.opt.disturbance * 1e3:.1f} mm "
                          f"disturbance; ")
-        v_lin = r.res.v_linear
         if math.isfinite(v_lin) and v > v_lin:
             r.res.message += (f"the steady motion is unstable there (linear critical speed {v_lin:.2f} m/s), so the "
                               f"motion settles on a cycle below decay_threshold ({r.opt.decay_threshold * 1e3:g} mm) "
                               f"or grows too slowly for t_run ({r.opt.t_run:g} s)")
+            if raised:
+                r.res.message += "; nor at " + ", ".join(f"{u:.2f}" for u in raised) + " m/s"
         else:
             r.res.message += "start above the linear critical speed"
         return None
