@@ -272,9 +272,10 @@ class _Runner:
         elsewhere the model's equilibrium (it does not depend on the speed). The model's equilibrium on
         a curve is the curving state at the assembly speed (``v_min`` in a study): a start from it at a
         higher speed adds the swing out to that speed's curving position to the disturbance (measured:
-        the Manchester car at R = 1200 m, 75 m/s, the leading wheelset 1.4 mm further out; the 4.5 mm
-        start from the 10 m/s state derailed at 0.40 s). Where the curving state is not found the
-        model's equilibrium is used and ``res.run["no_curving_state_m_s"]`` lists the speed."""
+        the Manchester car at R = 1200 m: the leading wheelset 4.8 mm towards the outer rail at 10 m/s,
+        6.2 mm at 70 m/s; the 4.5 mm start at 75 m/s from the 10 m/s state derailed at 0.40 s). Where
+        the curving state is not found the model's equilibrium is used and
+        ``res.run["no_curving_state_m_s"]`` lists the speed."""
         if not self.model.track_is_curved():
             return self.model.state_vector()
         key = float(v)
@@ -450,12 +451,16 @@ def _start_hunting(r: _Runner, v_start: float, retries: int | None = 0, raises: 
             v, st, x = _derailment_speed(r, v, derailed[-1])
     r.started = v
     if st in ("derailed", "failed"):
-        lower = f" (and at every start down to {v:.2f} m/s)" if v < v_start else ""
-        r.res.status, r.res.message = st, f"the first run at {v_start:.2f} m/s ended {st}{lower}"
-        if st == "derailed" and derailed and v < derailed[-1]:
+        r.res.status = st
+        if st == "failed":
+            r.res.message = f"the start run at {v:.2f} m/s failed"
+        elif derailed and v < derailed[-1]:
             r.res.message = (f"the {r.opt.disturbance * 1e3:.1f} mm start derails at and above "
                              f"{r.res.v_derailment:.2f} m/s and does not hunt at {v:.2f} m/s: numerical derailment "
                              f"before any periodic solution (a derailment speed, not a critical speed)")
+        else:
+            lower = f" (and at every start down to {v:.2f} m/s)" if v < v_start else ""
+            r.res.message = f"the first run at {v_start:.2f} m/s ended derailed{lower}"
         return None
     if st != "hunting":
         r.res.status = "not_found"
