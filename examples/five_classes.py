@@ -73,7 +73,7 @@ STRAIGHT_OPTIONS = {
 }
 
 
-#: options in curves only, per class: the curving cycles of the classes without dry friction are 0.03-0.2 mm near v_n,
+#: options in curves only, per class: the curving cycles of the classes without friction measured 0.10-0.17 mm at v_n
 #: at the 0.1 mm default threshold (the 2026-12-20 table had five such points 'unreliable'), so they take the
 #: curve threshold validated on the published-model row (1e-6 m, 8 s runs, one confirming run; measured on the
 #: Manchester bogie at R = 4000 m: 31.61 m/s converged against 'unreliable' 31.76 m/s with the default). The
