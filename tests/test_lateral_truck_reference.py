@@ -49,7 +49,9 @@ def test_nonlinear_time_history_matches_the_numpy_reference(lateral):
     z0 = np.zeros(16 if spin else 12)
     z0[0] = 3e-3
     tr = simulate(m, 1.0, x0, speed=V, rtol=1e-8, atol=1e-11, output_step=0.01)
-    sol = solve_ivp(f, (0.0, 1.0), z0, rtol=1e-8, atol=1e-11, method="DOP853")
+    # the reference converged (rtol 1e-10: 7.5e-12 from rtol 1e-12, spin free); at rtol 1e-8 its own
+    # error was what the comparison saw (2.05e-8 with scipy 1.17.1, numpy 2.4.6)
+    sol = solve_ivp(f, (0.0, 1.0), z0, rtol=1e-10, atol=1e-13, method="DOP853")
     assert tr.status == "completed" and sol.success
     names = NAMES + (["frame wheelset 1.pitch", "frame wheelset 2.pitch"] if spin else [])
     end = np.array([tr[n][-1] for n in names])
