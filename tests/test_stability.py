@@ -75,10 +75,11 @@ def test_linear_scan_ends_where_the_steady_state_is_lost():
         "no steady state to linearise at")
 
 
-def _cut_table_wheelset(cr):
-    """The elastic S1002 wheelset on a table cut at 6.5 mm (its limit cycle leaves it from 90 m/s up)."""
+def _cut_table_wheelset(cr, cut: float = 0.0065):
+    """The elastic S1002 wheelset on a table cut at ``cut`` (m; at 6.5 mm its limit cycle leaves it
+    from 90 m/s up)."""
     ws = Wheelset("wheelset", cr.M_WS, cr.I_WS, (0.0, 0.0, cr.R0), free=("y", "yaw", "pitch"), r0=cr.R0)
-    veh = restrained_wheelset(ws, TableContact(cr.contact_table(2e-5, 0.0065), E=cr.E_STEEL, nu=cr.NU),
+    veh = restrained_wheelset(ws, TableContact(cr.contact_table(2e-5, cut), E=cr.E_STEEL, nu=cr.NU),
                               CreepLawSpec("she", cr.G_PHYSICAL, cr.NU, cr.MU), ky=2 * cr.K1,
                               kpsi=2 * cr.K2 * cr.S1**2, wheel_load=66602.3)
     return assemble(veh, 30.0)
@@ -443,13 +444,7 @@ def test_continuation_bisects_the_derailment_speed_when_no_start_hunts(cooperrid
     steps down until a start decays, then bisects the speed at which the start derails; the result
     is ``derailed`` with that speed (a derailment speed, not a critical speed), within the
     resolution of the highest start that did not derail."""
-    ws = Wheelset("wheelset", cooperrider.M_WS, cooperrider.I_WS, (0.0, 0.0, cooperrider.R0),
-                  free=("y", "yaw", "pitch"), r0=cooperrider.R0)
-    veh = restrained_wheelset(ws, TableContact(cooperrider.contact_table(2e-5, 0.00025), E=cooperrider.E_STEEL,
-                                               nu=cooperrider.NU),
-                              CreepLawSpec("she", cooperrider.G_PHYSICAL, cooperrider.NU, cooperrider.MU),
-                              ky=2 * cooperrider.K1, kpsi=2 * cooperrider.K2 * cooperrider.S1**2, wheel_load=66602.3)
-    m = assemble(veh, 30.0)
+    m = _cut_table_wheelset(cooperrider, 0.00025)
     opt = CriticalSpeedOptions(t_run=2.0, speed_step=10.0, resolution=1.0, disturbance=2e-4, v_min=10.0)
     res = nonlinear_critical_speed(m, "continuation", v_start=100.0, options=opt)
     assert res.status == "derailed" and math.isnan(res.v_nonlinear), res.message

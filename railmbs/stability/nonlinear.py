@@ -95,7 +95,7 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
     runner = _Runner(model, obs, opt, res, progress)
     if opt.step == "auto" and method != "orbit":
         # the settling run starts where the search's first run does (on a curve: from the curving state at v_start)
-        first = disturbed_everywhere(model, 0.0, runner.steady(v_start))
+        first = runner.steady(v_start).copy()
         first[model.index(f"{model.vehicle.wheelsets[0].name}.y")] += opt.disturbance
         choice = choose_implicit_step(model, v_start, tolerance=opt.step_tolerance, t_settle=opt.t_run,
                                       disturbance=opt.disturbance, rtol=opt.rtol, atol=opt.atol, start=first)
