@@ -11,6 +11,7 @@ from railmbs.engine import assemble, linearise
 from railmbs.stability import (
     CriticalSpeedOptions,
     classify,
+    disturbed_everywhere,
     linear_critical_speed,
     nonlinear_critical_speed,
 )
@@ -107,8 +108,6 @@ def test_a_run_derailed_at_a_larger_automatic_step_is_repeated_at_the_reference_
 
     m = _cut_table_wheelset(cooperrider)
     opt = CriticalSpeedOptions(t_run=2.0, solver="implicit", step=0.02, max_extensions=0)
-    from railmbs.stability import disturbed_everywhere
-
     x0 = disturbed_everywhere(m, 4.5e-3)
     plain = _Runner(m, "wheelset.y", opt, CriticalSpeedResult(math.nan, math.nan, "", 1.0))
     assert plain.run(85.0, x0)[0] == "derailed"
@@ -163,6 +162,38 @@ def test_continuation_finds_a_nonlinear_critical_speed_below_the_linear_one(whee
     assert "exudyn" in d["versions"]
     res.to_csv(tmp_path / "result.csv")
     assert (tmp_path / "result.csv").read_text().count("\n") == len(res.speeds) + 2
+
+
+def test_a_bracket_that_still_hunts_at_the_reference_step_resumes_the_continuation(s1002_wheelset,
+                                                                                   wheelset_continuation):
+    """The step check of a bracket [44.0, 44.5] m/s (as a search at a larger step would leave it, both
+    ends from the hunting state at 44 m/s) finds hunting at both ends at the reference step: the
+    mismatch carries the lower end's hunting state, and the continuation goes on from there at the
+    reference step (first one resolution step lower) to the v_n of the whole continuation."""
+    from dataclasses import replace
+
+    from railmbs.stability.continuation import _continuation_resumed
+    from railmbs.stability.runs import CriticalSpeedResult, StepMismatch, _bisect, _Runner
+
+    coarse, ref_opt = replace(OPT, solver="implicit", step=1e-3), replace(OPT, solver="implicit", step=2.5e-4)
+    r = _Runner(s1002_wheelset, "ws.y", coarse, CriticalSpeedResult(math.nan, math.nan, "", 1.0))
+    st, _, x44, _ = r.run(44.0, r.run(50.0, disturbed_everywhere(s1002_wheelset, 4.5e-3))[2])
+    assert st == "hunting"
+    r.starts[44.5] = x44
+    r.verify_step = 2.5e-4
+    with pytest.raises(StepMismatch, match=r"with the 1 ms step gave hunting / hunting at 0.25 ms") as why:
+        _bisect(r, 44.0, 44.5, None, "stable hunting")
+    v, x = why.value.hunting_below
+    assert v == 44.0 and r.res.states[-2:] == ["hunting (step check)", "hunting (step check)"]
+    n = len(r.res.speeds)
+    resumed = _Runner(s1002_wheelset, "ws.y", ref_opt, r.res)
+    _continuation_resumed(resumed, v, x)
+    assert r.res.speeds[n] == pytest.approx(44.0 - OPT.resolution)
+    assert r.res.status == "converged"
+    assert abs(r.res.v_nonlinear - wheelset_continuation.v_nonlinear) <= OPT.resolution
+    runs = list(zip(r.res.speeds[n:], r.res.states[n:], strict=True))
+    print(f"resumed from 44.0 m/s: v_n {r.res.v_nonlinear:.3f} m/s (whole continuation "
+          f"{wheelset_continuation.v_nonlinear:.3f}), runs {runs}")
 
 
 def test_no_hunting_at_the_start_speed_is_reported(s1002_wheelset):

@@ -16,13 +16,16 @@ START_RAISES = 2  # a first start above the linear speed that does not hunt is r
 
 def _continuation(r: _Runner, v_start: float) -> None:
     x = _start_hunting(r, v_start, retries=None, raises=START_RAISES)
-    if x is None:
-        return
-    v_start = r.started
-    v_hi, x_hi = v_start, x
-    v = v_start
+    if x is not None:
+        _descend(r, r.started, x, r.opt.speed_step)
+
+
+def _descend(r: _Runner, v_hi: float, x_hi, first_step: float) -> None:
+    """From a hunting state ``x_hi`` at ``v_hi`` (m/s): runs ``first_step`` (m/s) lower, then a speed
+    step lower each, from the last hunting state, until the hunting dies out; then the bisection."""
+    v, dv = v_hi, first_step
     while True:
-        v = v - r.opt.speed_step
+        v, dv = v - dv, r.opt.speed_step
         if v < r.opt.v_min:
             r.res.status = "not_found"
             r.res.message = f"hunting persists down to v_min = {r.opt.v_min} m/s"
@@ -53,5 +56,13 @@ def _continuation(r: _Runner, v_start: float) -> None:
         return [st for st, _, _ in done]
 
     _bisect(r, v, v_hi, hunts, "stable hunting", hunts_many=hunts_many)
+
+
+def _continuation_resumed(r: _Runner, v_hi: float, x_hi) -> None:
+    """Continuation at the reference step after the automatic step's bracket did not hold because the
+    motion still hunted at its lower end (:class:`~railmbs.stability.runs.StepMismatch`): the descent
+    goes on from that hunting state, first one resolution step lower (the critical speed at the
+    reference step usually lies just below the bracket), instead of the whole search again."""
+    _descend(r, v_hi, x_hi, r.opt.resolution)
 
 

@@ -23,7 +23,7 @@ import numpy as np
 from .. import __version__
 from ..engine import Model, choose_implicit_step
 from ..engine.stepsize import REFERENCE_STEP
-from .continuation import _continuation
+from .continuation import _continuation, _continuation_resumed
 from .orbit import OrbitOptions, orbit_options_from, orbit_search
 from .ramping import RampRun, _ramping, extrapolate_ramp
 from .runs import (
@@ -122,15 +122,20 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
             try:
                 methods[method](runner, v_start)
             except StepMismatch as why:
-                # the automatic step's bracket did not hold at the reference step: the whole search again
-                # at the reference step (the runs so far stay in the result)
+                # the automatic step's bracket did not hold at the reference step (the runs so far stay in
+                # the result): continuation goes on at the reference step from the check's hunting state
+                # when the motion still hunted at the bracket's lower end; otherwise the whole search again
                 res.run["step_mismatch"] = str(why)
                 runner = _Runner(model, obs, replace(opt, step=REFERENCE_STEP), res, progress, pool)
                 res.status, res.message, res.v_nonlinear = "not_found", "", float("nan")
-                res.v_derailment = float("nan")
-                res.run.pop("derailed_starts", None)
-                res.run.pop("raised_starts", None)
-                methods[method](runner, v_start)
+                if method == "continuation" and why.hunting_below is not None:
+                    res.run["step_mismatch_resumed_m_s"] = why.hunting_below[0]
+                    _continuation_resumed(runner, *why.hunting_below)
+                else:
+                    res.v_derailment = float("nan")
+                    res.run.pop("derailed_starts", None)
+                    res.run.pop("raised_starts", None)
+                    methods[method](runner, v_start)
     except Exception as exc:  # noqa: BLE001 - keep what was computed, report the failure
         res.status, res.message = "failed", f"{type(exc).__name__}: {exc}"
     finally:
@@ -144,7 +149,10 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
                         + " m/s (above the linear critical speed) and was repeated higher")
     if "step_choice" in res.run:
         res.message += f"; {res.run['step_choice']['message']}"
-    if "step_mismatch" in res.run:
+    if "step_mismatch_resumed_m_s" in res.run:
+        res.message += (f"; {res.run['step_mismatch']}: the continuation went on at {REFERENCE_STEP * 1e3:g} ms "
+                        f"from the hunting state at {res.run['step_mismatch_resumed_m_s']:.2f} m/s")
+    elif "step_mismatch" in res.run:
         res.message += f"; {res.run['step_mismatch']}: the search was repeated at {REFERENCE_STEP * 1e3:g} ms"
     fb = res.run.get("step_fallback")
     if fb:

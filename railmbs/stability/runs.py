@@ -248,7 +248,13 @@ def disturbed_everywhere(model: Model, amplitude: float, state: np.ndarray | Non
 
 
 class StepMismatch(RuntimeError):
-    """The bracket a search found at an automatically chosen step does not hold at the reference step."""
+    """The bracket a search found at an automatically chosen step does not hold at the reference step.
+    ``hunting_below``: (speed m/s, final state) of the check run at the bracket's lower end when it
+    hunted there at the reference step (the critical speed at that step lies lower), else None."""
+
+    def __init__(self, message: str, hunting_below: tuple[float, np.ndarray] | None = None):
+        super().__init__(message)
+        self.hunting_below = hunting_below
 
 
 class _Runner:
@@ -505,7 +511,7 @@ def _bisect(r: _Runner, v_lo: float, v_hi: float, hunts, describe: str, hunts_ma
     the interval shrinks (k + 1) times per round instead of twice."""
     k = max(1, r.slots // max(1, per_speed)) if hunts_many is not None else 1
     skipped = []  # (speed that did not hunt, above the lowest hunting one of its round)
-    while v_hi - v_lo > r.opt.resolution:
+    while v_hi - v_lo > r.opt.resolution * (1 + 1e-9):  # a bracket of one resolution step is done
         if k == 1:
             speeds = [0.5 * (v_lo + v_hi)]
             states = [hunts(speeds[0])]
@@ -534,11 +540,12 @@ def _bisect(r: _Runner, v_lo: float, v_hi: float, hunts, describe: str, hunts_ma
         auto = r.res.run.get("step_choice", {}).get("step_s", r.opt.step)
         r.opt = replace(r.opt, step=ref)
         x_hi, x_lo = r.starts[float(v_hi)], r.starts[float(v_lo)]
-        at_hi, at_lo = (st for st, _, _ in r.run_many([(v_hi, x_hi), (v_lo, x_lo)], "step check"))
+        (at_hi, _, _), (at_lo, _, x_lo_end) = r.run_many([(v_hi, x_hi), (v_lo, x_lo)], "step check")
         r.res.run["step_verified"] = {"v_hi_m_s": float(v_hi), "v_lo_m_s": float(v_lo), "at_hi": at_hi, "at_lo": at_lo}
         if at_hi != "hunting" or at_lo == "hunting":
+            below = (float(v_lo), x_lo_end) if at_hi == "hunting" and at_lo == "hunting" else None
             raise StepMismatch(f"the bracket [{v_lo:.2f}, {v_hi:.2f}] m/s found with the {auto * 1e3:g} ms step gave "
-                               f"{at_hi} / {at_lo} at {r.opt.step * 1e3:g} ms")
+                               f"{at_hi} / {at_lo} at {r.opt.step * 1e3:g} ms", below)
     r.res.v_nonlinear = float(v_hi)
     r.res.status = "converged"
     r.res.message = f"{describe} down to {v_hi:.2f} m/s, none at {v_lo:.2f} m/s (resolution {r.opt.resolution} m/s)"
