@@ -223,3 +223,19 @@ def test_search_start_states_are_the_curving_state_at_the_run_speed():
     start = r.disturbed(20.0, 1e-3)
     assert start[iy] == pytest.approx(r.steady(20.0)[iy] + 1e-3, abs=1e-12)
     assert start[ipsi] == r.steady(20.0)[ipsi]
+
+
+def test_a_singular_newton_jacobian_is_reported_and_the_settling_run_tried():
+    """A cylindrical wheelset (conicity 0) without lateral spring: nothing holds its lateral position,
+    so Newton's Jacobian is singular. On straight track the centred state has no residual force and is
+    the steady state; in a curve (no steering, residual 11 kN) the search fails with a RuntimeError
+    that says so (it was numpy's LinAlgError, which skipped the settling run and ended a study point as
+    'failed' at assembly: the tare two-axle wagon at R = 1200 m) and the settling run is tried first."""
+    veh = restrained_wheelset(_wheelset(), ConicalContact(0.0, L0), LinearCreep(1e7, 1e7), ky=0.0, kpsi=1e6)
+    q, v = steady_state(assemble(veh, 20.0), settle=0.0)
+    assert not np.any(q) and not np.any(v)
+    m = assemble(veh, 20.0, route=Route.constant_curve(1000.0), find_equilibrium=False)
+    with pytest.raises(RuntimeError, match=r"Jacobian is singular at Newton step 1 \(residual 1.1\de\+04 N\)$"):
+        steady_state(m, settle=0.0)
+    with pytest.raises(RuntimeError, match=r"singular .*; again after a 1 s run at 20 m/s: .*Jacobian is singular"):
+        steady_state(m, settle=1.0)

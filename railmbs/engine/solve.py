@@ -37,7 +37,7 @@ def _matrices(model: Model, ss) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.asarray(M), np.asarray(K), np.asarray(D)
 
 
-def static_equilibrium(model: Model, tol: float = 1e-10, max_iter: int = 30,
+def static_equilibrium(model: Model, tol: float = 1e-10, max_iter: int = 50,
                        settle: float = 10.0) -> tuple[np.ndarray, np.ndarray]:
     """Steady state on straight track at the model's speed: coordinates (m, rad) in static
     equilibrium under gravity and the steady spin rates of the wheelsets (rad/s; non-zero when a
@@ -45,7 +45,9 @@ def static_equilibrium(model: Model, tol: float = 1e-10, max_iter: int = 30,
 
     Starts with every body lowered onto rigid contact (on a curved route: over the track centre line
     under it, :func:`on_track_centre`); see :func:`steady_state` for the method and
-    ``settle`` (s).
+    ``settle`` (s). ``max_iter`` (Newton steps per attempt): the start on rigid contact is far from the
+    solution (measured: the tare two-axle wagon at R = 1200 m, 10 m/s, after the settling run, 40 steps,
+    most of them halved near the contact tables' kinks).
     Returns (q, v) for all coordinates; raises ``RuntimeError`` if it does not converge."""
     q = np.zeros(model.n_coordinates)
     # start with every body lowered onto rigid contact (plus 10 um) so the contact stiffness is active
@@ -174,12 +176,19 @@ def _newton(model: Model, q: np.ndarray, v: np.ndarray, tol: float, max_iter: in
 
     step = full = np.inf
     r = residual(q, v)
-    for _ in range(max_iter):
+    for it in range(max_iter):
+        if not np.any(r):
+            return q, v  # no residual force: stationary (also where the Jacobian is singular)
         _set_state(model, np.concatenate([q, v]))
         _, K, D = _matrices(model, ss)
         # F(q + dq, v + dv) ~ F - K dq - D dv
         J = np.hstack([K[np.ix_(rows, f)], D[np.ix_(rows, spins)]])
-        d = np.linalg.solve(J, r)
+        try:
+            d = np.linalg.solve(J, r)
+        except np.linalg.LinAlgError:
+            # e.g. a wheel without load: no stiffness against its lift; the caller may settle by a run instead
+            raise RuntimeError(f"steady state not found: the Jacobian is singular at Newton step {it + 1} "
+                               f"(residual {float(np.linalg.norm(r)):.3g} N)") from None
         full = _correction(d, f.size)  # the whole Newton correction, before any halving
         norm0 = float(np.linalg.norm(r))
         for _halving in range(12):
