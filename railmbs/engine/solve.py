@@ -186,7 +186,8 @@ def _newton(model: Model, q: np.ndarray, v: np.ndarray, tol: float, max_iter: in
         try:
             d = np.linalg.solve(J, r)
         except np.linalg.LinAlgError:
-            # e.g. a wheel without load: no stiffness against its lift; the caller may settle by a run instead
+            # a diverged iterate (the tare wagon at R = 1200 m: residual inf at step 30) or a coordinate that
+            # nothing holds; a RuntimeError lets the caller try its settling run
             raise RuntimeError(f"steady state not found: the Jacobian is singular at Newton step {it + 1} "
                                f"(residual {float(np.linalg.norm(r)):.3g} N)") from None
         full = _correction(d, f.size)  # the whole Newton correction, before any halving
