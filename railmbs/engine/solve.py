@@ -197,7 +197,7 @@ def _newton(model: Model, q: np.ndarray, v: np.ndarray, tol: float, max_iter: in
             q_new[f] += d[:f.size]
             v_new[spins] += d[f.size:]
             r_new = residual(q_new, v_new)
-            if np.all(np.isfinite(r_new)) and np.linalg.norm(r_new) < norm0 or norm0 == 0.0:
+            if np.all(np.isfinite(r_new)) and np.linalg.norm(r_new) < norm0:
                 break
             d *= 0.5
         q, v, r = q_new, v_new, r_new
