@@ -418,11 +418,19 @@ def study(
                         retry_failed=retry_failed)
     finally:
         bar.close()
+    for path, why in res.set_aside:
+        typer.echo(f"damaged: {why}; moved to {path} and recomputed", err=True)
     typer.echo(f"computed {res.computed} point(s), reused {res.reused} stored, {len(res.failed)} failed")
     cols = ["vehicle"] + [c for c in res.table.columns if c.startswith("param.")] + [
         "track", "method", "v_linear_m_s", "v_nonlinear_m_s", "status"]
     typer.echo(res.table[cols].to_string(index=False, float_format=lambda v: f"{v:.2f}"))
     typer.echo(f"table written to {res.csv} and {res.parquet}")
+    if res.failed:
+        typer.echo(f"{len(res.failed)} point(s) failed (a defect or bad input, not a result; --retry-failed "
+                   "recomputes them):", err=True)
+        for line in res.failures():
+            typer.echo(f"  {line}", err=True)
+        raise typer.Exit(code=1)
 
 
 @app.command("uq")

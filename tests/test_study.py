@@ -252,3 +252,67 @@ def test_five_class_example_reads_shapes_and_plots(tmp_path):
     n = len(fc.CLASSES)  # the five classes, the Cooperrider truck on two contact tables
     assert n == 7
     assert len(fc.study_spec(quick=False).points()) == n * 9 and len(fc.study_spec(quick=True).points()) == n * 2
+
+
+@pytest.mark.parametrize("damage, reason", [
+    (lambda text: text[:len(text) // 2], "is not readable JSON"),
+    (lambda text: "{}", "has no key, vehicle"),
+    (lambda text: '{"status": "converged"}', "has no key, vehicle"),
+    (lambda text: text.replace('"status": "converged"', '"status": "fine"'), "unknown status 'fine'"),
+    (lambda text: text.replace('"v_nonlinear_m_s": ', '"v_nonlinear_m_s": "x", "was": '), "not a number"),
+    (lambda text: "[1, 2]", "holds a JSON list"),
+])
+def test_a_damaged_point_file_is_set_aside_and_recomputed(tmp_path, damage, reason):
+    """A truncated, empty, incomplete or foreign point file never blocks a restart (it made every
+    restart exit 1 with a JSONDecodeError naming no file) and never becomes a row (an incomplete one
+    was reused with NaN vehicle, track and method): it is named, moved into points/damaged/ and the
+    point is computed again, to the row of an undamaged run."""
+    spec = flange_spec((0.009, 0.010))
+    first = run_study(spec, tmp_path, executor="serial")
+    key = first.table["key"].iloc[0]
+    store = PointStore(tmp_path)
+    path = store.path(key)
+    text = path.read_text()
+    path.write_text(damage(text))
+    again = run_study(spec, tmp_path, executor="serial")
+    assert again.computed == 1 and again.reused == 1 and not again.failed
+    ((moved, why),) = again.set_aside
+    assert str(path) in why and reason in why
+    assert moved.parent == store.dir / "damaged" and moved.read_text() == damage(text)  # kept, not deleted
+    assert comparable(again.table).equals(comparable(first.table))
+    assert store.get(key)["status"] == "converged"
+
+
+def test_point_files_are_readable_by_others_and_leave_no_temporary_file(tmp_path):
+    """Point files were written with mkstemp's mode 0600; they are now 0644 less the umask."""
+    old = os.umask(0o022)
+    try:
+        store = PointStore(tmp_path)
+        row = {"key": "k" * 16, "vehicle": "v", "target": "t", "params": "{}", "track": "straight",
+               "method": "continuation", "options": "{}", "status": "converged", "message": "", "railmbs": "0",
+               "v_nonlinear_m_s": math.nan}
+        path = store.put(row)
+    finally:
+        os.umask(old)
+    assert path.stat().st_mode & 0o777 == 0o644
+    assert [p.name for p in store.dir.iterdir()] == [path.name]
+    assert math.isnan(store.get("k" * 16)["v_nonlinear_m_s"])
+    (tmp_path / "file").write_text("")
+    with pytest.raises(NotADirectoryError, match="output directory .*file is a file"):
+        PointStore(tmp_path / "file")
+
+
+def test_a_study_with_failed_points_exits_1_with_their_messages(tmp_path):
+    """A failed point is a defect or bad input, not a result: the study still writes the table with
+    every other point, then exits 1 and prints each failure's message (it exited 0)."""
+    spec_file = tmp_path / "bad.toml"
+    spec_file.write_text(SPEC_TOML.replace("clearance = [0.008, 0.009, 0.010, 0.011, 0.012, 0.013]",
+                                           "clearance = [0.009, -0.001]"))
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "railmbs", "study", str(spec_file), "--out", str(out), "--executor", "serial"]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 1, done.stdout + done.stderr
+    assert "1 point(s) failed" in done.stderr
+    assert "Wickens A flanged on straight (continuation): building the vehicle:" in done.stderr
+    assert "clearance" in done.stderr
+    assert len(pd.read_csv(out / "flange.csv")) == 2

@@ -97,6 +97,12 @@ class StudyResult:
     failed: list = field(default_factory=list)
     csv: Path | None = None
     parquet: Path | None = None
+    set_aside: list = field(default_factory=list)
+
+    def failures(self) -> list[str]:
+        """One line per failed point: vehicle, track, method and the error message."""
+        rows = self.table[self.table["key"].isin(self.failed)] if len(self.table) else self.table
+        return [f"{r['vehicle']} on {r['track']} ({r['method']}): {r['message']}" for _, r in rows.iterrows()]
 
 
 def _rows(executor: Executor, points: list[StudyPoint]) -> Iterator[dict]:
@@ -112,8 +118,8 @@ def study_table(spec: StudySpec, store: PointStore) -> pd.DataFrame:
     """The table of the spec's points that are stored, in the spec's order."""
     rows = []
     for p in spec.points():
-        if p.key in store:
-            row = store.get(p.key)
+        row = store.load(p.key)
+        if row is not None:
             for k, v in p.builder_params.items():
                 row[f"param.{k}"] = v
             rows.append(row)
@@ -135,7 +141,8 @@ def run_points(points: list[StudyPoint], store: PointStore, executor="local", wo
         if p.key not in seen:
             seen.add(p.key)
             unique.append(p)
-    stored = {p.key: store.get(p.key)["status"] for p in unique if p.key in store}
+    rows = {p.key: store.load(p.key) for p in unique}  # damaged files are set aside: recomputed
+    stored = {k: row["status"] for k, row in rows.items() if row is not None}
     stored_failed = {k for k, st in stored.items() if st == "failed"}
     todo = [p for p in unique if p.key not in stored or (retry_failed and p.key in stored_failed)]
     total, reused = len(unique), len(unique) - len(todo)
@@ -185,7 +192,7 @@ def run_study(spec: StudySpec, out: str | Path, executor="local", workers: int =
     csv, parquet = out / f"{_slug(spec.name)}.csv", out / f"{_slug(spec.name)}.parquet"
     table.to_csv(csv, index=False)
     table.to_parquet(parquet, index=False)
-    return StudyResult(table, computed, reused, failed, csv, parquet)
+    return StudyResult(table, computed, reused, failed, csv, parquet, store.set_aside)
 
 
 def _slug(name: str, default: str = "study") -> str:
