@@ -384,6 +384,21 @@ def _bar_update(bar):
     return update
 
 
+def _out_dir(path: Path) -> Path:
+    """``path`` as an output directory, created if missing; one-line error (exit 2) when it is a file
+    or cannot be created, before anything is computed."""
+    if path.exists() and not path.is_dir():
+        _fail(f"--out {path} is a file, not a directory")
+    try:
+        (path / "points").mkdir(parents=True, exist_ok=True)
+        probe = path / "points" / ".write-probe"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        _fail(f"--out {path} cannot be written: {exc.strerror or exc}")
+    return path
+
+
 @app.command("study")
 def study(
     spec: Path = typer.Argument(..., help="study spec (TOML; see railmbs.study.spec)"),
@@ -408,7 +423,7 @@ def study(
     except StudyError as exc:
         _fail(str(exc))
     executor = _executor_choice(workers, executor, scheduler)
-    target = out if out is not None else spec.parent / spec.stem
+    target = _out_dir(out if out is not None else spec.parent / spec.stem)
     n = len(sp.points())
     typer.echo(f"railmbs {__version__}: study {sp.name!r}, {n} point(s), results in {target}")
     bar = tqdm(total=n, unit="point", desc=sp.name)
@@ -454,7 +469,7 @@ def uq_command(
     except UncertaintyError as exc:
         _fail(str(exc))
     executor = _executor_choice(workers, executor, scheduler)
-    target = out if out is not None else spec.parent / spec.stem
+    target = _out_dir(out if out is not None else spec.parent / spec.stem)
     typer.echo(f"railmbs {__version__}: UQ {sp.name!r} ({sp.method}, {sp.quantity} of {sp.target} on {sp.track} "
                f"by {sp.search}); {len(sp.parameters)} uncertain parameter(s); results in {target}")
     bar = tqdm(unit="evaluation", desc=sp.name)

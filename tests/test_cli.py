@@ -187,3 +187,37 @@ def test_example_script_runs(tmp_path):
     lin, res = mod.main(resolution=5.0, t_run=3.0, out=tmp_path)
     assert res.status in ("converged", "not_found", "derailed")
     assert res.speeds and (tmp_path / "bifurcation.png").exists()
+
+
+@pytest.mark.parametrize("command", ["study", "uq"])
+def test_an_output_path_that_is_a_file_or_cannot_be_made_is_one_line_before_computing(tmp_path, command):
+    """--out that is a file, or below a file, gave a traceback (NotADirectoryError / FileExistsError)."""
+    from pathlib import Path
+
+    spec = tmp_path / "s.toml"
+    spec.write_text((Path(__file__).parent / "test_study.py").read_text().split('SPEC_TOML = """')[1].split('"""')[0]
+                    if command == "study" else UQ_SPEC)
+    afile = tmp_path / "afile"
+    afile.write_text("")
+    for out, says in ((afile, "is a file, not a directory"), (afile / "below", "cannot be written")):
+        res = runner.invoke(app, [command, str(spec), "--out", str(out), "--executor", "serial"])
+        assert res.exit_code == 2, res.output
+        assert says in res.output and "Traceback" not in res.output
+    assert afile.read_text() == ""
+
+
+UQ_SPEC = """
+[uq]
+name = "w"
+method = "chaos"
+quantity = "v_linear"
+orders = [1]
+
+[model]
+target = "cooperrider:wickens_a_flanged"
+search = "linear"
+options = { v_min = 10.0, v_max = 80.0 }
+
+[uncertain]
+kpsi = { dist = "uniform", low = 0.8e6, high = 1.2e6, unit = "N m/rad" }
+"""
