@@ -5,6 +5,7 @@ Inputs at this edge are SI except where the option says mm; printed tables use m
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -201,6 +202,8 @@ def critical(
         _fail(f"--method must be continuation, ramping, sweep or orbit, got {method!r}")
     if not neutral >= 0:
         _fail(f"--neutral must be zero or positive (1/s), got {neutral}")
+    if not orbit_step > 0:
+        _fail(f"--orbit-step must be positive (s; the shooting runs' integration step), got {orbit_step}")
     if step is not None and step != "auto":
         try:
             step = float(step)
@@ -220,6 +223,8 @@ def critical(
         _fail(f"--seed-speeds takes speeds in m/s separated by commas, got {seed_speeds!r}")
     if any(not v > 0 for v in speeds):
         _fail(f"--seed-speeds must be positive (m/s), got {seed_speeds!r}")
+    for path, option in ((json_out, "--json"), (csv, "--csv"), (png, "--png"), (diagram, "--diagram")):
+        _output_file(path, option)
 
     veh = _load(target, param)
     typer.echo(f"railmbs {__version__}: {veh.name} on {track}")
@@ -314,8 +319,12 @@ def bifurcation(
     route = _route(track)
     if not 0 < v_min < v_max:
         _fail(f"the speed range must satisfy 0 < --v-min < --v-max (m/s), got {v_min}, {v_max}")
+    if not speed_step > 0:
+        _fail(f"--speed-step must be positive (m/s; the branch is followed downwards), got {speed_step}")
     if not neutral >= 0:
         _fail(f"--neutral must be zero or positive (1/s), got {neutral}")
+    _output_file(png, "--png")
+    _output_file(csv, "--csv")
     if method not in ("continuation", "orbit"):
         _fail(f"--method must be continuation or orbit, got {method!r}")
     veh = _load(target, param)
@@ -382,6 +391,20 @@ def _bar_update(bar):
         bar.refresh()
 
     return update
+
+
+def _output_file(path: Path | None, option: str) -> None:
+    """One-line error (exit 2) unless ``path`` (if given) can be written as a file: checked before
+    anything is computed, so no result is lost to an unwritable path at the end."""
+    if path is None:
+        return
+    if path.is_dir():
+        _fail(f"{option} {path} is a directory, not a file")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        _fail(f"{option} {path}: the directory {parent} does not exist")
+    if not os.access(parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        _fail(f"{option} {path} cannot be written (permission denied)")
 
 
 def _out_dir(path: Path) -> Path:

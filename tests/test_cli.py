@@ -221,3 +221,35 @@ options = { v_min = 10.0, v_max = 80.0 }
 [uncertain]
 kpsi = { dist = "uniform", low = 0.8e6, high = 1.2e6, unit = "N m/rad" }
 """
+
+
+@pytest.mark.parametrize("args, says", [
+    (["bifurcation", "cooperrider:wheelset", "--speed-step", "-5"], "--speed-step must be positive (m/s"),
+    (["bifurcation", "cooperrider:wheelset", "--speed-step", "0"], "--speed-step must be positive (m/s"),
+    (["bifurcation", "cooperrider:wheelset", "--png", "/nonexistent-dir/b.png"], "the directory /nonexistent-dir"),
+    (["bifurcation", "cooperrider:wheelset", "--csv", "{tmp}"], "is a directory, not a file"),
+    (["critical", "cooperrider:wheelset", "--disturbance", "0"], "disturbance must be a nonzero lateral"),
+    (["critical", "cooperrider:wheelset", "--orbit-step", "0"], "--orbit-step must be positive (s"),
+    (["critical", "cooperrider:wheelset", "--json", "/nonexistent-dir/r.json"], "the directory /nonexistent-dir"),
+    (["critical", "cooperrider:wheelset", "--csv", "{tmp}"], "is a directory, not a file"),
+    (["critical", "cooperrider:wheelset", "--diagram", "{tmp}"], "is a directory, not a file"),
+])
+def test_bad_options_are_one_line_before_any_simulation(tmp_path, args, says):
+    """Probes of issue 31: --speed-step -5 ran without end (the speed climbed past --v-max), 0 raised
+    ZeroDivisionError; --disturbance 0 ran and reported 'not found from a 0.0 mm disturbance';
+    --orbit-step 0 said only 'step must be positive'; unwritable --json/--csv paths were found after
+    the search. Each is now one line, exit 2, before the vehicle is assembled."""
+    res = runner.invoke(app, [a.replace("{tmp}", str(tmp_path)) for a in args])
+    assert res.exit_code == 2, res.output
+    assert says in res.output and "Traceback" not in res.output
+    assert "railmbs 0" not in res.output  # the banner printed once the model is being built
+
+
+def test_bifurcation_diagram_checks_its_speed_step():
+    from railmbs.stability.bifurcation import bifurcation_diagram
+
+    for step in (-5.0, 0.0):
+        with pytest.raises(ValueError, match=r"speed_step must be positive \(m/s\)"):
+            bifurcation_diagram(None, 20.0, 160.0, speed_step=step)
+    with pytest.raises(ValueError, match=r"0 < v_min < v_max \(m/s\)"):
+        bifurcation_diagram(None, 60.0, 40.0)

@@ -34,6 +34,10 @@ def bifurcation_diagram(model: Model, v_min: float, v_max: float, speed_step: fl
     """Follow the hunting branch from ``v_start`` (default: 1.05 x the linear critical speed, or
     ``v_max``) down to ``v_min`` in steps of ``speed_step`` (m/s), each run starting from the last.
     ``neutral`` (1/s): see :func:`linear_critical_speed`."""
+    if not 0 < v_min < v_max:
+        raise ValueError(f"the speed range must satisfy 0 < v_min < v_max (m/s), got {v_min}, {v_max}")
+    if not speed_step > 0:
+        raise ValueError(f"speed_step must be positive (m/s), got {speed_step}")
     lin = linear_critical_speed(model, v_min, v_max, n=max(10, int((v_max - v_min) / speed_step) + 1),
                                 neutral=neutral)
     opt = options or CriticalSpeedOptions(speed_step=speed_step)

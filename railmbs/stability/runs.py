@@ -97,6 +97,9 @@ class CriticalSpeedOptions:
             raise ValueError(f"t_sustain must be zero or positive (s), got {self.t_sustain}")
         if self.t_run <= 0:
             raise ValueError(f"t_run must be positive (s), got {self.t_run}")
+        if not (math.isfinite(self.disturbance) and self.disturbance != 0):
+            raise ValueError(f"disturbance must be a nonzero lateral displacement (m; either sign), got "
+                             f"{self.disturbance}")
         if self.solver not in SOLVERS:
             raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
         if isinstance(self.step, str):
