@@ -316,3 +316,39 @@ def test_a_study_with_failed_points_exits_1_with_their_messages(tmp_path):
     assert "Wickens A flanged on straight (continuation): building the vehicle:" in done.stderr
     assert "clearance" in done.stderr
     assert len(pd.read_csv(out / "flange.csv")) == 2
+
+
+@pytest.mark.parametrize("change, says", [
+    ({"vehicles": [{"target": "cooperrider:nope"}]}, "cooperrider has no vehicle 'nope'"),
+    ({"vehicles": [{"target": "missing_file.py"}]}, "builder script 'missing_file.py' does not exist"),
+    ({"vehicles": [{"target": "cooperrider:truck", "params": {"muu": 0.3}}]}, "takes no parameter(s) ['muu']"),
+    ({"grid": {"muu": [0.1, 0.2]}}, "takes no parameter(s) ['muu']"),
+    ({"grid": {"mu": ["high"]}}, "parameter mu of vehicle 'truck' must be a float like its default 0.15"),
+    ({"options": {"v_min": -5.0}}, "v_min must be positive (m/s), got -5.0"),
+    ({"options": {"t_run": "fast"}}, "t_run must be a number (s), got 'fast'"),
+    ({"study": {"tracks": "straight"}}, "[study] tracks must be a list of strings"),
+    ({"study": None}, "the spec has no [study] table"),
+    ({"vehicles": [{"target": "cooperrider:truck", "params": 3}]}, "vehicles[0] params must be a table"),
+])
+def test_study_input_is_checked_when_the_spec_is_read(change, says):
+    """Probes of issue 31: these were found only when the point ran (a ``failed`` row, exit 0) or gave a
+    misleading message ('<=' not supported between 'str' and 'int'; 'needs at least one track';
+    'give the radius R'). Now reading the spec raises StudyError naming the entry."""
+    data = {"study": {"tracks": ["straight"]}, "options": OPTIONS, "vehicles": [{"target": "cooperrider:truck"}]}
+    data.update(change)
+    if change.get("study", 1) is None:
+        del data["study"]
+    with pytest.raises(StudyError) as err:
+        study_from_dict(data)
+    assert says in str(err.value)
+
+
+def test_a_bad_builder_table_is_named(tmp_path):
+    """VEHICLES = {"x": 5} said only '5 is not a callable object'."""
+    from railmbs.vehicle.loader import load_vehicle
+    from railmbs.vehicle.specs import SpecError
+
+    script = tmp_path / "bad.py"
+    script.write_text("VEHICLES = {'x': 5}\n")
+    with pytest.raises(SpecError, match=r"VEHICLES\['x'\] in .*bad.py must be a builder function"):
+        load_vehicle(f"{script}:x")

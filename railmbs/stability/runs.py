@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +26,13 @@ IMPLICIT_STEP = 2.5e-4  # s, implicit solver's default fixed step
 SUSTAIN_FRACTION = 0.5  # of its amplitude a hunting run must keep over t_sustain
 
 RAMP_REFINE = ("hold", "extrapolate")
+
+
+#: the unit of every numeric option of :class:`CriticalSpeedOptions` (for messages)
+OPTION_UNITS = {"resolution": "m/s", "speed_step": "m/s", "t_run": "s", "decay_threshold": "m",
+                "steady_tolerance": "relative", "confirm_runs": "runs", "t_sustain": "s", "rtol": "relative",
+                "atol": "m", "disturbance": "m", "max_extensions": "runs", "v_min": "m/s", "step": "s",
+                "step_tolerance": "relative", "ramp_record": "m/s"}
 
 
 @dataclass(frozen=True)
@@ -82,6 +89,25 @@ class CriticalSpeedOptions:
     step_tolerance: float = 0.005
 
     def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name in OPTION_UNITS and not (isinstance(value, int | float) and not isinstance(value, bool)):
+                if f.name == "step" and (value is None or isinstance(value, str)):
+                    continue
+                whole = isinstance(f.default, int) and not isinstance(f.default, bool)
+                kind = "a whole number" if whole else "a number"
+                raise ValueError(f"{f.name} must be {kind} ({OPTION_UNITS[f.name]}), got {value!r}")
+        for name in ("confirm_runs", "max_extensions"):
+            if not isinstance(getattr(self, name), int):
+                raise ValueError(f"{name} must be a whole number (runs), got {getattr(self, name)!r}")
+        if not isinstance(self.extended, bool):
+            raise ValueError(f"extended must be true or false, got {self.extended!r}")
+        if not (isinstance(self.ramp_rates, tuple | list)
+                and all(isinstance(r, int | float) and not isinstance(r, bool) for r in self.ramp_rates)):
+            raise ValueError(f"ramp_rates must be a list of decelerations (m/s^2), got {self.ramp_rates!r}")
+        object.__setattr__(self, "ramp_rates", tuple(self.ramp_rates))
+        if not (math.isfinite(self.v_min) and self.v_min > 0):
+            raise ValueError(f"v_min must be positive (m/s), got {self.v_min}")
         if self.resolution <= 0:
             raise ValueError(f"resolution must be positive (m/s), got {self.resolution}")
         if self.speed_step <= 0:

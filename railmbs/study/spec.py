@@ -176,6 +176,8 @@ class StudySpec:
             if not v:
                 raise StudyError(f"grid parameter {k!r} has no values")
         object.__setattr__(self, "grid", grid)
+        for veh in self.vehicles:
+            check_vehicle(veh, grid)
         opts = dict(self.options)
         _check_options(opts, "study options")
         for veh in self.vehicles:
@@ -190,6 +192,24 @@ class StudySpec:
         return [StudyPoint(veh, tuple(zip(names, combo, strict=True)), track, method,
                            tuple(sorted({**dict(self.options), **veh.options_on(track)}.items())))
                 for veh in self.vehicles for combo in combos for track in self.tracks for method in self.methods]
+
+
+def check_vehicle(veh: VehicleCase, grid: tuple = ()) -> None:
+    """Raise :class:`StudyError` unless the vehicle's target names a builder that takes its fixed
+    parameters and every value of the ``grid`` ((name, values) pairs), with the types of the
+    builder's defaults: found when the spec is read, not when the point is computed."""
+    from ..vehicle.loader import check_params, resolve_builder
+    from ..vehicle.specs import SpecError
+
+    try:
+        fn, name, _ = resolve_builder(veh.target)
+        check_params(fn, name, dict(veh.params))
+        for k, values in grid:
+            for v in values:
+                check_params(fn, name, {k: v})
+    except SpecError as exc:
+        where = f"vehicle {veh.label!r}" if veh.label != veh.target else f"vehicle {veh.target!r}"
+        raise StudyError(f"{where}: {exc}") from None
 
 
 def _check_options(opts: dict, what: str) -> None:
@@ -211,13 +231,31 @@ def _check_options(opts: dict, what: str) -> None:
 
 def study_from_dict(data: dict) -> StudySpec:
     """A :class:`StudySpec` from the TOML layout of the module docstring."""
-    head = dict(data.get("study", {}))
+    if "study" not in data:
+        raise StudyError("the spec has no [study] table (its entries: name, methods, tracks, five_objects)")
+    if not isinstance(data["study"], dict):
+        raise StudyError(f"study must be a table ([study]), got {data['study']!r}")
+    head = dict(data["study"])
+    for key in ("tracks", "methods"):
+        if key in head and not (isinstance(head[key], list) and all(isinstance(t, str) for t in head[key])):
+            raise StudyError(f"[study] {key} must be a list of strings, e.g. {key} = [\"straight\"], "
+                             f"got {head[key]!r}")
+    for key in ("options", "grid"):
+        if not isinstance(data.get(key, {}), dict):
+            raise StudyError(f"{key} must be a table ([{key}]), got {data[key]!r}")
+    if not isinstance(data.get("vehicles", []), list):
+        raise StudyError(f"vehicles must be an array of tables ([[vehicles]]), got {data['vehicles']!r}")
     tracks = list(head.pop("tracks", []))
     if head.pop("five_objects", False):
         tracks += [t for t in five_objects_tracks() if t not in tracks]
     vehicles = []
     for i, v in enumerate(data.get("vehicles", [])):
         entries = ("target", "label", "params", "options", "straight_options", "curve_options")
+        if not isinstance(v, dict):
+            raise StudyError(f"vehicles[{i}] must be a table ([[vehicles]]), got {v!r}")
+        for k in entries[2:]:
+            if not isinstance(v.get(k, {}), dict):
+                raise StudyError(f"vehicles[{i}] {k} must be a table, e.g. {k} = {{ mu = 0.3 }}, got {v[k]!r}")
         extra = set(v) - set(entries)
         if extra:
             raise StudyError(f"vehicles[{i}]: unknown entries {sorted(extra)} ({', '.join(entries)})")

@@ -77,9 +77,9 @@ def parse_params(items: list[str]) -> dict:
     return out
 
 
-def load_vehicle(target: str, **params) -> VehicleSpec:
-    """The vehicle ``FILE:NAME`` (or the first vehicle of ``FILE``) or the library's ``FAMILY:NAME``,
-    built with ``params``."""
+def resolve_builder(target: str):
+    """(builder function, vehicle name, script or family) of ``target`` (see :func:`load_vehicle`),
+    without building: raises :class:`SpecError` naming the target when it names no builder."""
     path, _, name = target.rpartition(":") if not Path(target).is_file() else (target, "", "")
     if not path:  # no colon: a file or a family alone
         path, name = name, ""
@@ -89,6 +89,15 @@ def load_vehicle(target: str, **params) -> VehicleSpec:
     if name not in mod.VEHICLES:
         raise SpecError(f"{path} has no vehicle {name!r}; it defines {', '.join(mod.VEHICLES)}")
     fn = mod.VEHICLES[name]
+    if not callable(fn):
+        raise SpecError(f"VEHICLES[{name!r}] in {path} must be a builder function returning a VehicleSpec, "
+                        f"got {fn!r}")
+    return fn, name, path
+
+
+def check_params(fn, name: str, params: dict) -> None:
+    """Raise :class:`SpecError` unless every parameter is one of the builder ``fn``'s keywords and has
+    the type of its default (numbers for numeric defaults, true/false for boolean ones)."""
     sig = inspect.signature(fn)
     bad = [k for k in params if k not in sig.parameters]
     if bad:
@@ -97,13 +106,20 @@ def load_vehicle(target: str, **params) -> VehicleSpec:
         default = sig.parameters[k].default
         if isinstance(default, bool):
             ok = isinstance(v, bool)
-        elif isinstance(default, (int, float)):
-            ok = isinstance(v, (int, float)) and not isinstance(v, bool)
+        elif isinstance(default, int | float):
+            ok = isinstance(v, int | float) and not isinstance(v, bool)
         else:
             ok = True
         if not ok:
             raise SpecError(f"parameter {k} of vehicle {name!r} must be a {type(default).__name__} like its default "
                             f"{default!r} (the builder's docstring gives the unit), got {v!r}")
+
+
+def load_vehicle(target: str, **params) -> VehicleSpec:
+    """The vehicle ``FILE:NAME`` (or the first vehicle of ``FILE``) or the library's ``FAMILY:NAME``,
+    built with ``params``."""
+    fn, name, path = resolve_builder(target)
+    check_params(fn, name, params)
     veh = fn(**params)
     if not isinstance(veh, VehicleSpec):
         raise SpecError(f"builder {name!r} in {path} did not return a VehicleSpec")
