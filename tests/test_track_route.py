@@ -110,3 +110,22 @@ def test_jumps_are_allowed_when_asked_for_and_parse_track():
     for bad in ("curve:h=0.1", "curve:R=abc", "curve:R=100,x=1", "spiral:R=100"):
         with pytest.raises(RouteError):
             parse_track(bad)
+
+
+@pytest.mark.parametrize("text, says", [
+    ("straight:R=5", "straight takes no parameters"),
+    ("strait", "kind must be straight, curve or entry"),
+    ("bend:R=600", "kind must be straight, curve or entry"),
+])
+def test_a_track_string_with_junk_is_an_error(text, says):
+    """straight:R=5 was accepted (R ignored) and a misspelt kind said 'give the radius R'."""
+    with pytest.raises(RouteError, match=says):
+        parse_track(text)
+
+
+def test_the_vehicle_library_lists_only_families_with_vehicles():
+    """uq_wheelset (a closed-form model without VEHICLES) was listed as a family, then raised
+    AttributeError when used."""
+    from railmbs.vehicle.loader import library_families
+
+    assert library_families() == ["cooperrider", "freight", "manchester"]

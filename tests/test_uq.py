@@ -224,6 +224,17 @@ def test_railmbs_uq_command_writes_results_and_resumes(tmp_path):
     (lambda s: s.replace('[uncertain]\nky = { dist = "relative", nominal = 1.0e6, fraction = 0.2, unit = "N/m" }\n'
                          'kpsi = { dist = "uniform", low = 0.8e6, high = 1.2e6, unit = "N m/rad" }', '[uncertain]'),
      "must name at least one"),
+    # issue 31: these gave "2 of 2 evaluations failed" with exit 0, or a traceback, or a mid-run error
+    (lambda s: s.replace("tol = 1e-4", 'samples = "ten"'), r"\[uq\] samples must be a whole number, got 'ten'"),
+    (lambda s: s.replace("low = 0.8e6", 'low = "a"'), r"'kpsi': low must be a number \(N m/rad\), got 'a'"),
+    (lambda s: s.replace('ky = { dist = "relative", nominal = 1.0e6, fraction = 0.2, unit = "N/m" }', "ky = 0.3"),
+     r"uncertain parameter 'ky' must be a table"),
+    (lambda s: s.replace("ky = {", "kyy = {"), r"takes no parameter\(s\) \['kyy'\]"),
+    (lambda s: s.replace('"cooperrider:wickens_a_flanged"', '"cooperrider:nope"'), "has no vehicle 'nope'"),
+    (lambda s: s.replace('"cooperrider:wickens_a_flanged"', '"uq_wheelset:x"'), "neither a builder script"),
+    (lambda s: s.replace('search = "linear"', 'search = "linear"\ntrack = "straight+erri:level=medium"'),
+     r"\[model\] track .*ERRI level must be 'low' or 'high'"),
+    (lambda s: s.replace("orders = [1, 2, 3]", "orders = [1.5]"), r"orders must be a list of whole numbers"),
 ])
 def test_bad_uq_specs_are_named(tmp_path, edit, match):
     spec = tmp_path / "bad.toml"

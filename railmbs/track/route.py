@@ -337,7 +337,11 @@ def parse_track(text: str) -> Route:
         return parse_track(base).with_irregularity(irr)
     kind, _, rest = text.partition(":")
     kind = kind.strip().lower()
+    if kind not in ("straight", "curve", "entry"):
+        raise RouteError(f"track {text!r}: kind must be straight, curve or entry (e.g. curve:R=1800,h=0.045)")
     if kind == "straight":
+        if rest.strip():
+            raise RouteError(f"track {text!r}: straight takes no parameters (got {rest.strip()!r})")
         return Route.straight()
     params = {}
     for item in filter(None, (p.strip() for p in rest.split(","))):

@@ -129,6 +129,9 @@ def parse_parameter(name: str, entry: dict) -> UncertainParameter:
     ``{dist = "normal", mean = .., std = ..}``, ``{dist = "lognormal", mu = .., sigma = ..}``,
     ``{dist = "triangle", low = .., mode = .., high = ..}`` or ``{dist = "relative", nominal = ..,
     fraction = 0.1}``; optional ``unit``."""
+    if not isinstance(entry, dict):
+        raise UncertaintyError(f"uncertain parameter {name!r} must be a table, e.g. {name} = {{ dist = \"uniform\", "
+                               f"low = .., high = .. }}, got {entry!r}")
     entry = dict(entry)
     kind = entry.pop("dist", None)
     unit = str(entry.pop("unit", ""))
@@ -142,6 +145,10 @@ def parse_parameter(name: str, entry: dict) -> UncertainParameter:
         raise UncertaintyError(f"uncertain parameter {name!r}: {kind} takes {list(keys[kind])} (and unit); "
                                f"missing {missing}, unknown {extra}")
     vals = [entry[k] for k in keys[kind]]
+    for k, v in zip(keys[kind], vals, strict=True):
+        if not isinstance(v, int | float) or isinstance(v, bool):
+            raise UncertaintyError(f"uncertain parameter {name!r}: {k} must be a number"
+                                   f"{f' ({unit})' if unit and k != 'fraction' else ''}, got {v!r}")
     if kind == "relative":
         return relative(name, *vals, unit=unit)
     return UncertainParameter(name, kind, tuple(vals), unit)

@@ -92,10 +92,57 @@ class UQSpec:
                                   self.quantity, out, executor, workers, scheduler, progress)
 
 
+def _typed(head: dict) -> None:
+    """Raise UncertaintyError naming the [uq] entry whose TOML type is wrong."""
+    whole = {"samples": "a whole number", "seed": "a whole number"}
+    for k, what in whole.items():
+        if k in head and not (isinstance(head[k], int) and not isinstance(head[k], bool)):
+            raise UncertaintyError(f"[uq] {k} must be {what}, got {head[k]!r}")
+    for k in ("tol", "oversampling"):
+        if k in head and not (isinstance(head[k], int | float) and not isinstance(head[k], bool)):
+            raise UncertaintyError(f"[uq] {k} must be a number, got {head[k]!r}")
+    if "orders" in head and not (isinstance(head["orders"], list) and all(
+            isinstance(o, int) and not isinstance(o, bool) for o in head["orders"])):
+        raise UncertaintyError(f"[uq] orders must be a list of whole numbers, e.g. orders = [1, 2, 3], "
+                               f"got {head['orders']!r}")
+    for k in ("name", "method", "quantity", "chaos"):
+        if k in head and not isinstance(head[k], str):
+            raise UncertaintyError(f"[uq] {k} must be a string, got {head[k]!r}")
+
+
+def _check_model(spec: UQSpec) -> None:
+    """The target, its fixed and uncertain parameters and the track, checked before any evaluation."""
+    from ..track import parse_track
+    from ..track.route import RouteError
+    from ..vehicle.loader import check_params, resolve_builder
+    from ..vehicle.specs import SpecError
+
+    try:
+        fn, name, _ = resolve_builder(spec.target)
+        check_params(fn, name, dict(spec.params))
+        check_params(fn, name, {p.name: 1.0 for p in spec.parameters})
+    except SpecError as exc:
+        raise UncertaintyError(f"[model] target {spec.target!r}: {exc}") from None
+    try:
+        parse_track(spec.track)
+    except (RouteError, ValueError) as exc:
+        raise UncertaintyError(f"[model] track {spec.track!r}: {exc}") from None
+
+
 def uq_from_dict(data: dict) -> UQSpec:
+    for table in ("uq", "model", "uncertain"):
+        if not isinstance(data.get(table, {}), dict):
+            raise UncertaintyError(f"{table} must be a table ([{table}]), got {data[table]!r}")
     head = dict(data.get("uq", {}))
     model = dict(data.get("model", {}))
     unc = dict(data.get("uncertain", {}))
+    _typed(head)
+    for k in ("params", "options"):
+        if not isinstance(model.get(k, {}), dict):
+            raise UncertaintyError(f"[model] {k} must be a table, e.g. {k} = {{ mu = 0.3 }}, got {model[k]!r}")
+    for k in ("target", "track", "search"):
+        if k in model and not isinstance(model[k], str):
+            raise UncertaintyError(f"[model] {k} must be a string, got {model[k]!r}")
     known = {"name", "method", "quantity", "orders", "tol", "chaos", "oversampling", "samples", "seed"}
     extra = sorted(set(head) - known)
     if extra:
@@ -117,12 +164,14 @@ def uq_from_dict(data: dict) -> UQSpec:
         _check_options(opts, "[model] options")
     except StudyError as exc:
         raise UncertaintyError(str(exc)) from None
-    return UQSpec(str(head.get("name", "uq")), str(head.get("method", "chaos")),
+    spec = UQSpec(str(head.get("name", "uq")), str(head.get("method", "chaos")),
                   str(head.get("quantity", "v_nonlinear")), str(model["target"]), params,
                   str(model.get("track", "straight")), search, tuple(sorted(dict(model.get("params", {})).items())),
                   tuple(sorted(opts.items())), tuple(int(o) for o in head.get("orders", (1, 2, 3))),
                   float(head.get("tol", 1e-3)), str(head.get("chaos", "projection")),
                   float(head.get("oversampling", 2.0)), int(head.get("samples", 200)), int(head.get("seed", 0)))
+    _check_model(spec)
+    return spec
 
 
 def load_uq(path: str | Path) -> UQSpec:

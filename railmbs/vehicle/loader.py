@@ -33,7 +33,10 @@ def library_families() -> list[str]:
     """Names of the builder scripts of the built-in library (``railmbs.vehicles``)."""
     import railmbs.vehicles as lib
 
-    return sorted(m.name for m in pkgutil.iter_modules(lib.__path__) if not m.name.startswith("_"))
+    names = sorted(m.name for m in pkgutil.iter_modules(lib.__path__) if not m.name.startswith("_"))
+    # a module of the package without VEHICLES (uq_wheelset: a closed-form model) is no family
+    return [n for n in names if isinstance(getattr(importlib.import_module(f"railmbs.vehicles.{n}"), "VEHICLES",
+                                                   None), dict)]
 
 
 def library() -> list[tuple[str, str]]:
