@@ -372,12 +372,23 @@ def bifurcation(
                 fh.write(f"{v:.6g},{a:.6g}\n")
 
 
-def _executor_choice(workers: int, executor: str, scheduler: str | None) -> str:
-    """The executor of ``--workers``, ``--executor`` and ``--scheduler`` (checked)."""
+def _executor_choice(workers: int, executor: str, scheduler: str | None,
+                     connect_timeout: float = 10.0) -> str:
+    """The executor of ``--workers``, ``--executor`` and ``--scheduler`` (checked; a scheduler must
+    answer within ``connect_timeout`` s, before anything is computed)."""
+    from .parallel import SchedulerUnreachable, connect
+
     if workers < 1:
         _fail(f"--workers must be at least 1, got {workers}")
     if executor not in ("local", "dask", "serial"):
         _fail(f"--executor must be local, dask or serial, got {executor!r}")
+    if not connect_timeout > 0:
+        _fail(f"--connect-timeout must be positive (s), got {connect_timeout}")
+    if scheduler:
+        try:
+            connect(scheduler, connect_timeout).close()
+        except SchedulerUnreachable as exc:
+            _fail(str(exc))
     return "dask" if scheduler else executor
 
 
@@ -430,6 +441,8 @@ def study(
     workers: int = typer.Option(1, "--workers", help="parallel points (joblib processes, or dask workers)"),
     scheduler: str | None = typer.Option(None, "--scheduler", help="address of a dask scheduler, e.g. "
                                          "tcp://host:8786 (runs the points on that cluster)"),
+    connect_timeout: float = typer.Option(10.0, "--connect-timeout", help="seconds to wait for --scheduler "
+                                          "to answer before giving up"),
     executor: str = typer.Option("local", "--executor", help="local (joblib), dask (a LocalCluster of --workers "
                                  "processes, or --scheduler) or serial"),
     retry_failed: bool = typer.Option(False, "--retry-failed", help="recompute stored points whose status is "
@@ -445,7 +458,7 @@ def study(
         sp = load_study(spec)
     except StudyError as exc:
         _fail(str(exc))
-    executor = _executor_choice(workers, executor, scheduler)
+    executor = _executor_choice(workers, executor, scheduler, connect_timeout)
     target = _out_dir(out if out is not None else spec.parent / spec.stem)
     n = len(sp.points())
     typer.echo(f"railmbs {__version__}: study {sp.name!r}, {n} point(s), results in {target}")
@@ -478,6 +491,8 @@ def uq_command(
                                     "(default: the spec's name beside the spec file)"),
     workers: int = typer.Option(1, "--workers", help="parallel evaluations (joblib processes, or dask workers)"),
     scheduler: str | None = typer.Option(None, "--scheduler", help="address of a dask scheduler"),
+    connect_timeout: float = typer.Option(10.0, "--connect-timeout", help="seconds to wait for --scheduler "
+                                          "to answer before giving up"),
     executor: str = typer.Option("local", "--executor", help="local (joblib), dask or serial"),
     plots: bool = typer.Option(True, "--plots/--no-plots", help="write the distribution, Sobol and parameter plots"),
 ) -> None:
@@ -491,7 +506,7 @@ def uq_command(
         sp = load_uq(spec)
     except UncertaintyError as exc:
         _fail(str(exc))
-    executor = _executor_choice(workers, executor, scheduler)
+    executor = _executor_choice(workers, executor, scheduler, connect_timeout)
     target = _out_dir(out if out is not None else spec.parent / spec.stem)
     typer.echo(f"railmbs {__version__}: UQ {sp.name!r} ({sp.method}, {sp.quantity} of {sp.target} on {sp.track} "
                f"by {sp.search}); {len(sp.parameters)} uncertain parameter(s); results in {target}")

@@ -81,9 +81,37 @@ def _indexed(fn: Callable, i: int, x) -> tuple[int, object]:
     return i, fn(x)
 
 
-def open_executor(executor="local", workers: int = 1, scheduler: str | None = None) -> Executor:
+#: seconds to wait for a dask scheduler before giving up (the default of ``connect_timeout``)
+CONNECT_TIMEOUT = 10.0
+
+
+class SchedulerUnreachable(ConnectionError):
+    """The dask scheduler at the given address did not answer (or the address is malformed)."""
+
+
+def connect(scheduler: str, connect_timeout: float = CONNECT_TIMEOUT):
+    """A ``dask.distributed.Client`` of the scheduler at ``scheduler`` (e.g. ``tcp://host:8786``);
+    raises :class:`SchedulerUnreachable` with a one-line message when the address is malformed or
+    nothing answers within ``connect_timeout`` (s)."""
+    if not (isinstance(connect_timeout, int | float) and connect_timeout > 0):
+        raise ValueError(f"connect_timeout must be positive (s), got {connect_timeout!r}")
+    try:
+        from distributed import Client
+    except ImportError:  # pragma: no cover - dask is an optional dependency
+        raise ValueError("a dask scheduler needs dask.distributed: pip install 'railmbs[dask]'") from None
+    try:
+        return Client(scheduler, timeout=connect_timeout)
+    except (OSError, ValueError, TypeError) as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise SchedulerUnreachable(f"no dask scheduler at {scheduler!r} within {connect_timeout:g} s "
+                                   f"(addresses look like tcp://host:8786): {first}") from None
+
+
+def open_executor(executor="local", workers: int = 1, scheduler: str | None = None,
+                  connect_timeout: float = CONNECT_TIMEOUT) -> Executor:
     """The :class:`Executor` of a choice (see the module docstring); ``workers`` (>= 1) is the number
-    of local processes or of a new LocalCluster's workers; ``"local"`` with one worker is serial."""
+    of local processes or of a new LocalCluster's workers; ``"local"`` with one worker is serial;
+    ``connect_timeout`` (s): how long to wait for the scheduler at ``scheduler`` (see :func:`connect`)."""
     if not (isinstance(workers, int) and workers >= 1):
         raise ValueError(f"workers must be an integer of at least 1, got {workers!r}")
     if executor == "serial" or (executor == "local" and workers == 1):
@@ -99,7 +127,7 @@ def open_executor(executor="local", workers: int = 1, scheduler: str | None = No
     if executor != "dask":
         raise ValueError(f"executor must be one of {EXECUTORS} or a dask.distributed.Client, got {executor!r}")
     if scheduler:
-        client = Client(scheduler)
+        client = connect(scheduler, connect_timeout)
         return Executor("dask", max(1, sum(client.nthreads().values())), client, client.close)
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
     client = Client(cluster)

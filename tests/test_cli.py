@@ -253,3 +253,29 @@ def test_bifurcation_diagram_checks_its_speed_step():
             bifurcation_diagram(None, 20.0, 160.0, speed_step=step)
     with pytest.raises(ValueError, match=r"0 < v_min < v_max \(m/s\)"):
         bifurcation_diagram(None, 60.0, 40.0)
+
+
+@pytest.mark.parametrize("address, says", [("tcp://127.0.0.1:1", "within 2 s"), ("notanaddress", "missing port")])
+def test_an_unreachable_scheduler_is_one_line_within_the_connect_timeout(tmp_path, address, says):
+    """--scheduler tcp://127.0.0.1:1 waited 30 s, then printed a 172-line OSError; notanaddress a
+    ValueError traceback. Now one line, exit 2, within --connect-timeout, nothing computed."""
+    import time
+    from pathlib import Path
+
+    spec = tmp_path / "s.toml"
+    spec.write_text((Path(__file__).parent / "test_study.py").read_text().split('SPEC_TOML = """')[1].split('"""')[0])
+    t0 = time.perf_counter()
+    res = runner.invoke(app, ["study", str(spec), "--out", str(tmp_path / "o"), "--scheduler", address,
+                              "--connect-timeout", "2"])
+    assert res.exit_code == 2, res.output
+    assert time.perf_counter() - t0 < 20.0  # the timeout plus the import of dask, not dask's own 30 s
+    assert f"no dask scheduler at {address!r}" in res.output and says in res.output
+    assert "Traceback" not in res.output and len(res.output.strip().splitlines()) == 1
+    assert not list((tmp_path / "o" / "points").glob("*.json")) if (tmp_path / "o").exists() else True
+
+
+def test_open_executor_names_an_unreachable_scheduler():
+    from railmbs.parallel import SchedulerUnreachable, open_executor
+
+    with pytest.raises(SchedulerUnreachable, match=r"no dask scheduler at 'tcp://127.0.0.1:1' within 1 s"):
+        open_executor("dask", 1, "tcp://127.0.0.1:1", connect_timeout=1.0)
