@@ -352,3 +352,38 @@ def test_a_bad_builder_table_is_named(tmp_path):
     script.write_text("VEHICLES = {'x': 5}\n")
     with pytest.raises(SpecError, match=r"VEHICLES\['x'\] in .*bad.py must be a builder function"):
         load_vehicle(f"{script}:x")
+
+
+def test_changed_code_or_builder_script_changes_the_key(tmp_path):
+    """The key held the version (0.1.0) but not the code, so edited code reused old points silently.
+    It now holds a hash of the package's sources and data (railmbs.revision) and, for a builder
+    script outside the library, of that file: one changed byte gives new keys."""
+    from pathlib import Path
+
+    import railmbs
+    from railmbs.revision import code_revision, tree_revision
+
+    pkg = Path(railmbs.__file__).parent
+    assert len(code_revision()) == 12 and code_revision() == code_revision()
+    tree = tmp_path / "pkg"
+    (tree / "sub").mkdir(parents=True)
+    (tree / "a.py").write_text("x = 1\n")
+    (tree / "sub" / "t.csv").write_text("1,2\n")
+    (tree / "notes.txt").write_text("ignored")
+    r0 = tree_revision(tree)
+    (tree / "notes.txt").write_text("still ignored")
+    assert tree_revision(tree) == r0
+    (tree / "sub" / "t.csv").write_text("1,3\n")
+    assert tree_revision(tree) != r0
+    assert tree_revision(pkg) == tree_revision(pkg)
+    script = tmp_path / "veh.py"
+    script.write_text((pkg.parent / "vehicles" / "cooperrider.py").read_text()
+                      if (pkg.parent / "vehicles" / "cooperrider.py").is_file()
+                      else "from railmbs.vehicles.cooperrider import *  # noqa\n")
+    spec = StudySpec((VehicleCase(f"{script}:wickens_a_flanged"),), ("straight",), options=tuple(OPTIONS.items()))
+    k0 = spec.points()[0].key
+    assert spec.points()[0].key == k0
+    script.write_text(script.read_text() + "\n# an edit\n")
+    assert spec.points()[0].key != k0
+    row = run_study(flange_spec((0.009,)), tmp_path / "s", executor="serial").table.iloc[0]
+    assert row["code"] == code_revision()

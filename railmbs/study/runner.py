@@ -21,13 +21,14 @@ import pandas as pd
 
 from .. import __version__
 from ..parallel import Executor, open_executor
+from ..revision import code_revision
 from .spec import EXTRA_OPTIONS, LINEAR, StudyPoint, StudySpec, spec_dict
 from .store import PointStore
 
 #: columns of a study table, in order (units in the names; the grid parameters follow as param.NAME)
 COLUMNS = ("key", "vehicle", "target", "params", "track", "R_m", "h_m", "method", "v_linear_m_s",
            "v_nonlinear_m_s", "v_derailment_m_s", "status", "message", "linear_status", "hunting_frequency_hz", "runs",
-           "simulated_s", "wall_s", "options", "railmbs", "exudyn", "host")
+           "simulated_s", "wall_s", "options", "railmbs", "code", "exudyn", "host")
 #: columns that differ between two computations of the same point (timing, machine)
 VOLATILE = ("wall_s", "host")
 
@@ -47,7 +48,8 @@ def compute_point(point: StudyPoint) -> dict:
     row.update({"v_linear_m_s": math.nan, "v_nonlinear_m_s": math.nan, "v_derailment_m_s": math.nan,
                 "status": "failed", "message": "", "linear_status": "", "hunting_frequency_hz": math.nan, "runs": 0,
                 "simulated_s": 0.0,
-                "railmbs": __version__, "exudyn": exudyn.config.Version(), "host": platform.node()})
+                "railmbs": __version__, "code": code_revision(), "exudyn": exudyn.config.Version(),
+                "host": platform.node()})
     wall = time.perf_counter()
     stage = "building the vehicle"
     try:
@@ -179,7 +181,8 @@ def run_study(spec: StudySpec, out: str | Path, executor="local", workers: int =
 
     ``progress(done, running, failed, total)`` is called at the start and after each point.
     Interrupting loses only the running points; calling again with the same spec computes only
-    what is missing (points are keyed by vehicle, parameters, track, method, options and version);
+    what is missing (points are keyed by vehicle, parameters, track, method, options, version and
+    code revision, so a point computed by other code is computed again);
     ``retry_failed`` also recomputes the stored points whose status is ``failed``.
     """
     if workers < 1:

@@ -22,8 +22,9 @@ A :class:`StudySpec` is plain data (frozen); :func:`load_study` reads one from T
     [grid]                                # builder parameters varied over every vehicle
     mu = [0.15, 0.3]                      # (cartesian product)
 
-Every point carries a key: a hash of vehicle, parameters, track, method, options and the railmbs
-version, under which its result is stored (:mod:`railmbs.study.store`).
+Every point carries a key: a hash of vehicle, parameters, track, method, options, the railmbs
+version and the code (:mod:`railmbs.revision`), under which its result is stored
+(:mod:`railmbs.study.store`).
 """
 
 from __future__ import annotations
@@ -130,10 +131,17 @@ class StudyPoint:
 
     @property
     def key(self) -> str:
-        """Hash of vehicle, parameters, track, method, options and railmbs version (hex, 16 chars)."""
+        """Hash of vehicle, parameters, track, method, options, railmbs version and the code that
+        computes the point (:func:`railmbs.revision.code_revision`; for a builder script outside the
+        library also that file's contents) (hex, 16 chars): changed code never reuses a point."""
+        from ..revision import code_revision, file_revision
+
+        script = self.vehicle.target.rpartition(":")[0] if ".py:" in self.vehicle.target else self.vehicle.target
         blob = json.dumps({"target": self.vehicle.target, "params": sorted(self.builder_params.items()),
                            "track": self.track, "method": self.method, "options": list(self.options),
-                           "railmbs": __version__}, sort_keys=True, default=str)
+                           "railmbs": __version__, "code": code_revision(),
+                           "script": file_revision(script) if script.endswith(".py") else ""},
+                          sort_keys=True, default=str)
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
     def describe(self) -> dict:
