@@ -102,7 +102,8 @@ def summary(table) -> str:
 def _progress_bar(desc: str):
     from tqdm import tqdm
 
-    bar = tqdm(desc=desc, unit="run", leave=True)
+    # the orbit method calls back once per orbit (each of many runs), the others once per run
+    bar = tqdm(desc=desc, unit="orbit" if desc == "orbit" else "run", leave=True)
 
     def update(v, state, amp):
         bar.set_postfix_str(f"V {v:.2f} m/s: {state}, {amp * 1e3:.2f} mm" if amp == amp else f"V {v:.2f}: {state}")
@@ -452,7 +453,7 @@ def study(
     computes only the missing points)."""
     from tqdm import tqdm
 
-    from .study import StudyError, load_study, run_study
+    from .study import StoreBusy, StudyError, load_study, run_study
 
     try:
         sp = load_study(spec)
@@ -467,6 +468,9 @@ def study(
     try:
         res = run_study(sp, target, executor=executor, workers=workers, scheduler=scheduler, progress=update,
                         retry_failed=retry_failed)
+    except StoreBusy as exc:
+        bar.close()
+        _fail(str(exc))
     finally:
         bar.close()
     for path, why in res.set_aside:
@@ -500,6 +504,7 @@ def uq_command(
     over uncertain builder parameters; evaluations are stored, so a restart computes only what is missing."""
     from tqdm import tqdm
 
+    from .study import StoreBusy
     from .uq import UncertaintyError, load_uq, run_uq
 
     try:
@@ -510,11 +515,16 @@ def uq_command(
     target = _out_dir(out if out is not None else spec.parent / spec.stem)
     typer.echo(f"railmbs {__version__}: UQ {sp.name!r} ({sp.method}, {sp.quantity} of {sp.target} on {sp.track} "
                f"by {sp.search}); {len(sp.parameters)} uncertain parameter(s); results in {target}")
-    bar = tqdm(unit="evaluation", desc=sp.name)
+    # the number of evaluations is known only once the method has drawn its samples (chaos: per order)
+    bar = tqdm(unit=" evaluations", desc=sp.name, bar_format="{desc}: {n_fmt}/{total_fmt} evaluations "
+               "[{elapsed}{postfix}]")
     update = _bar_update(bar)
     try:
         res = run_uq(sp, target, executor=executor, workers=workers, scheduler=scheduler, progress=update,
                      plots=plots)
+    except StoreBusy as exc:
+        bar.close()
+        _fail(str(exc))
     finally:
         bar.close()
     s = res.summary

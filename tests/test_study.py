@@ -387,3 +387,38 @@ def test_changed_code_or_builder_script_changes_the_key(tmp_path):
     assert spec.points()[0].key != k0
     row = run_study(flange_spec((0.009,)), tmp_path / "s", executor="serial").table.iloc[0]
     assert row["code"] == code_revision()
+
+
+def test_two_studies_on_one_directory_the_second_stops_with_a_clear_error(tmp_path):
+    """Two `railmbs study` started on the same --out at once: the second stops at once (exit 2, the
+    first's process named), writes nothing; the first finishes with every point written once."""
+    spec_file = tmp_path / "flange.toml"
+    spec_file.write_text(SPEC_TOML)
+    out = tmp_path / "shared"
+    cmd = [sys.executable, "-m", "railmbs", "study", str(spec_file), "--out", str(out), "--executor", "serial"]
+    first = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    lock = out / "points" / ".lock"
+    deadline = time.time() + 120
+    while not (lock.is_file() and lock.read_text().startswith("process")) and time.time() < deadline:
+        time.sleep(0.05)
+    second = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    running = first.poll() is None
+    out_first, _ = first.communicate(timeout=600)
+    assert first.returncode == 0, out_first
+    if not running:
+        pytest.skip("the first study finished before the second started; nothing was concurrent")
+    assert second.returncode == 2, second.stdout + second.stderr
+    assert f"{out} is in use by process {first.pid}" in second.stderr
+    assert "computed 6 point(s), reused 0 stored" in out_first
+    assert len(PointStore(out).keys()) == 6
+    assert len(pd.read_csv(out / "flange.csv")) == 6
+
+
+def test_a_held_store_lock_stops_run_study_before_it_writes(tmp_path):
+    from railmbs.study import StoreBusy
+
+    store = PointStore(tmp_path)
+    with store.lock(), pytest.raises(StoreBusy, match="is in use by process"):
+        run_study(flange_spec((0.009,)), tmp_path, executor="serial")
+    assert not (tmp_path / "study.json").exists() and not store.keys()
+    assert run_study(flange_spec((0.009,)), tmp_path, executor="serial").computed == 1  # released

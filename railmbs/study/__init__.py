@@ -13,8 +13,8 @@ from .spec import (
     load_study,
     study_from_dict,
 )
-from .store import PointStore
+from .store import DamagedPoint, PointStore, StoreBusy
 
-__all__ = ["COLUMNS", "FIVE_OBJECTS_RADII", "VOLATILE", "PointStore", "StudyError", "StudyPoint", "StudyResult",
-           "StudySpec", "VehicleCase", "compute_point", "five_objects_superelevation", "five_objects_tracks",
-           "load_study", "run_points", "run_study", "study_from_dict", "study_table"]
+__all__ = ["COLUMNS", "FIVE_OBJECTS_RADII", "VOLATILE", "DamagedPoint", "PointStore", "StoreBusy", "StudyError",
+           "StudyPoint", "StudyResult", "StudySpec", "VehicleCase", "compute_point", "five_objects_superelevation",
+           "five_objects_tracks", "load_study", "run_points", "run_study", "study_from_dict", "study_table"]

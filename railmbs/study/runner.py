@@ -138,6 +138,11 @@ def run_points(points: list[StudyPoint], store: PointStore, executor="local", wo
     (computed, reused, failed keys); ``progress`` and ``retry_failed`` as in :func:`run_study`."""
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
+    with store.lock():  # another process computing into the same store raises StoreBusy
+        return _run_points(points, store, executor, workers, scheduler, progress, retry_failed)
+
+
+def _run_points(points, store, executor, workers, scheduler, progress, retry_failed) -> tuple[int, int, list]:
     unique, seen = [], set()
     for p in points:
         if p.key not in seen:
@@ -189,12 +194,14 @@ def run_study(spec: StudySpec, out: str | Path, executor="local", workers: int =
         raise ValueError(f"workers must be at least 1, got {workers}")
     out = Path(out)
     store = PointStore(out)
-    (out / "study.json").write_text(json.dumps(spec_dict(spec), indent=1, default=str))
-    computed, reused, failed = run_points(spec.points(), store, executor, workers, scheduler, progress, retry_failed)
-    table = study_table(spec, store)
-    csv, parquet = out / f"{_slug(spec.name)}.csv", out / f"{_slug(spec.name)}.parquet"
-    table.to_csv(csv, index=False)
-    table.to_parquet(parquet, index=False)
+    with store.lock():  # a second study on the same directory raises StoreBusy before writing anything
+        (out / "study.json").write_text(json.dumps(spec_dict(spec), indent=1, default=str))
+        computed, reused, failed = _run_points(spec.points(), store, executor, workers, scheduler, progress,
+                                               retry_failed)
+        table = study_table(spec, store)
+        csv, parquet = out / f"{_slug(spec.name)}.csv", out / f"{_slug(spec.name)}.parquet"
+        table.to_csv(csv, index=False)
+        table.to_parquet(parquet, index=False)
     return StudyResult(table, computed, reused, failed, csv, parquet, store.set_aside)
 
 

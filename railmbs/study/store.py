@@ -10,16 +10,24 @@ point counts as missing, so the study recomputes it instead of stopping or reusi
 
 from __future__ import annotations
 
+import fcntl
 import json
 import math
 import os
+import platform
 import tempfile
+import time
+from contextlib import contextmanager
 from pathlib import Path
 
 #: columns every stored point must have (those of :meth:`StudyPoint.describe` and the outcome)
 REQUIRED = ("key", "vehicle", "target", "params", "track", "method", "options", "status", "message", "railmbs")
 #: statuses a stored point may have (the searches' and the eigenvalue scan's)
 STATUSES = ("converged", "not_found", "derailed", "unreliable", "failed", "not_converged", "partial")
+
+
+class StoreBusy(RuntimeError):
+    """Another process is computing into the same output directory."""
 
 
 class DamagedPoint(ValueError):
@@ -69,6 +77,28 @@ class PointStore:
         self.dir.mkdir(parents=True, exist_ok=True)
         #: (moved-to path, reason) of every damaged file this store has set aside
         self.set_aside: list[tuple[Path, str]] = []
+
+    @contextmanager
+    def lock(self):
+        """Hold the directory's lock (``points/.lock``, an OS file lock: released when the process
+        ends, also when it is killed) while computing into it; raises :class:`StoreBusy` at once
+        when another process holds it, so two studies never compute into one directory together."""
+        fh = open(self.dir / ".lock", "a+")
+        try:
+            try:
+                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                fh.seek(0)
+                who = fh.read().strip() or "another process"
+                raise StoreBusy(f"{self.root} is in use by {who}: wait for it to finish or give another --out "
+                                "directory") from None
+            fh.seek(0)
+            fh.truncate()
+            fh.write(f"process {os.getpid()} on {platform.node()} since {time.strftime('%Y-%m-%d %H:%M:%S')}")
+            fh.flush()
+            yield self
+        finally:
+            fh.close()
 
     def path(self, key: str) -> Path:
         return self.dir / f"{key}.json"
