@@ -480,6 +480,10 @@ def study(
         "track", "method", "v_linear_m_s", "v_nonlinear_m_s", "status"]
     typer.echo(res.table[cols].to_string(index=False, float_format=lambda v: f"{v:.2f}"))
     typer.echo(f"table written to {res.csv} and {res.parquet}")
+    for key, why in res.lost.items():
+        typer.echo(f"lost: point {key} ({why}); not stored, a restart computes it", err=True)
+    if res.lost and not res.failed:
+        raise typer.Exit(code=1)
     if res.failed:
         typer.echo(f"{len(res.failed)} point(s) failed (a defect or bad input, not a result; --retry-failed "
                    "recomputes them):", err=True)

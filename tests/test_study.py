@@ -422,3 +422,57 @@ def test_a_held_store_lock_stops_run_study_before_it_writes(tmp_path):
         run_study(flange_spec((0.009,)), tmp_path, executor="serial")
     assert not (tmp_path / "study.json").exists() and not store.keys()
     assert run_study(flange_spec((0.009,)), tmp_path, executor="serial").computed == 1  # released
+
+
+def _kill_a_busy_worker(client, deadline: float = 120.0) -> int:
+    """SIGKILL the process of a dask worker while it computes a point; returns its pid."""
+    t0 = time.time()
+    while time.time() - t0 < deadline:
+        busy = [w for w, tasks in client.processing().items() if tasks]
+        if busy:
+            pid = client.run(os.getpid, workers=busy[:1])[busy[0]]
+            time.sleep(0.5)  # inside the point (about 1.5 s), not before it
+            os.kill(pid, signal.SIGKILL)
+            return pid
+        time.sleep(0.02)
+    raise AssertionError("no worker became busy")
+
+
+@pytest.mark.parametrize("allowed_failures", [3, 0])
+def test_a_dask_worker_killed_in_a_point_loses_nothing_else(tmp_path, allowed_failures):
+    """A real LocalCluster; one worker process is killed in the middle of a point. With dask's
+    retries (allowed-failures 3, its default) the point is computed again on a worker and the table
+    equals the serial one. With none (0), the scheduler gives up the points of that worker (measured:
+    the running one and the one queued on it): each is reported as lost with the reason, not stored
+    as a row, every other point is stored, and a restart computes only the lost ones."""
+    import threading
+
+    import dask
+    from distributed import Client, LocalCluster
+
+    spec = flange_spec()
+    serial = run_study(spec, tmp_path / "serial", executor="serial").table
+    out = tmp_path / "dask"
+    with dask.config.set({"distributed.scheduler.allowed-failures": allowed_failures}), \
+            LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        client.run(lambda: __import__("railmbs.study"))  # imported before the first point, not during it
+        got = {}
+        th = threading.Thread(target=lambda: got.setdefault("res", run_study(spec, out, executor=client)))
+        th.start()
+        killed = _kill_a_busy_worker(client)
+        th.join(timeout=300)
+    res = got["res"]
+    print(f"killed worker {killed}; computed {res.computed}, lost {res.lost}")
+    if allowed_failures:
+        assert res.computed == 4 and not res.lost and not res.failed
+        assert comparable(res.table).equals(comparable(serial))
+        return
+    # dask gives up every point assigned to the dead worker (the running one, and one it had queued)
+    assert 1 <= len(res.lost) <= 2 and res.computed == 4 - len(res.lost) and not res.failed
+    for key, why in res.lost.items():
+        assert "KilledWorker" in why
+        assert key not in PointStore(out) and key not in set(res.table["key"])
+    again = run_study(spec, out, executor="serial")
+    assert again.computed == len(res.lost) and again.reused == 4 - len(res.lost)
+    assert comparable(again.table).equals(comparable(serial))

@@ -91,7 +91,9 @@ def _linear_only(model, crit, extra: dict) -> dict:
 @dataclass
 class StudyResult:
     """A study's table (one row per point, :data:`COLUMNS` then ``param.NAME`` per builder
-    parameter) and what this call did: ``computed`` and ``reused`` point counts, ``failed`` (keys)."""
+    parameter) and what this call did: ``computed`` and ``reused`` point counts, ``failed`` (keys),
+    ``set_aside`` (damaged point files moved aside: (path, reason)), ``lost`` (key -> reason of the
+    points whose worker was lost: not in the table, computed by a restart)."""
 
     table: pd.DataFrame
     computed: int = 0
@@ -100,6 +102,7 @@ class StudyResult:
     csv: Path | None = None
     parquet: Path | None = None
     set_aside: list = field(default_factory=list)
+    lost: dict = field(default_factory=dict)
 
     def failures(self) -> list[str]:
         """One line per failed point: vehicle, track, method and the error message."""
@@ -107,13 +110,11 @@ class StudyResult:
         return [f"{r['vehicle']} on {r['track']} ({r['method']}): {r['message']}" for _, r in rows.iterrows()]
 
 
-def _rows(executor: Executor, points: list[StudyPoint]) -> Iterator[dict]:
-    """Each point's row as it finishes; a point whose task raised (a lost dask worker) is a failed row."""
+def _rows(executor: Executor, points: list[StudyPoint]) -> Iterator[tuple[StudyPoint, bool, object]]:
+    """(point, ok, row) of each point as it finishes; ``ok`` False: the task itself was lost (a dask
+    worker died, the cluster went away: :func:`compute_point` never raises) and ``row`` is the reason."""
     for i, ok, row in executor.imap_unordered(compute_point, points):
-        if not ok:
-            row = points[i].describe() | {"status": "failed", "railmbs": __version__,
-                                          "message": f"{executor.kind}: {type(row).__name__}: {row}"}
-        yield row
+        yield points[i], ok, (row if ok else f"{executor.kind}: {type(row).__name__}: {row}")
 
 
 def study_table(spec: StudySpec, store: PointStore) -> pd.DataFrame:
@@ -132,17 +133,19 @@ def study_table(spec: StudySpec, store: PointStore) -> pd.DataFrame:
 
 def run_points(points: list[StudyPoint], store: PointStore, executor="local", workers: int = 1,
                scheduler: str | None = None, progress: Callable[[int, int, int, int], None] | None = None,
-               retry_failed: bool = False) -> tuple[int, int, list]:
+               retry_failed: bool = False) -> tuple[int, int, list, dict]:
     """Compute the ``points`` not yet in ``store`` (duplicates once), storing each row the moment
     it arrives; the evaluation layer of :func:`run_study` and of :mod:`railmbs.uq`. Returns
-    (computed, reused, failed keys); ``progress`` and ``retry_failed`` as in :func:`run_study`."""
+    (computed, reused, failed keys, lost): ``lost`` maps the key of each point whose task was lost
+    (its worker died and the cluster gave up on it) to the reason; such a point is not stored, so a
+    restart computes it. ``progress`` and ``retry_failed`` as in :func:`run_study`."""
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
     with store.lock():  # another process computing into the same store raises StoreBusy
         return _run_points(points, store, executor, workers, scheduler, progress, retry_failed)
 
 
-def _run_points(points, store, executor, workers, scheduler, progress, retry_failed) -> tuple[int, int, list]:
+def _run_points(points, store, executor, workers, scheduler, progress, retry_failed) -> tuple[int, int, list, dict]:
     unique, seen = [], set()
     for p in points:
         if p.key not in seen:
@@ -154,28 +157,32 @@ def _run_points(points, store, executor, workers, scheduler, progress, retry_fai
     todo = [p for p in unique if p.key not in stored or (retry_failed and p.key in stored_failed)]
     total, reused = len(unique), len(unique) - len(todo)
     failed = [] if retry_failed else sorted(stored_failed)
+    lost: dict = {}
     done = reused
     computed = 0
     if not todo:
         if progress:
             progress(done, 0, len(failed), total)
-        return computed, reused, failed
+        return computed, reused, failed, lost
     ex = open_executor(executor, workers, scheduler)
     slots = ex.slots
     if progress:
         progress(done, min(slots, len(todo)), len(failed), total)
     try:
-        for row in _rows(ex, todo):
-            store.put(row)
-            computed += 1
+        for point, ok, row in _rows(ex, todo):
             done += 1
-            if row["status"] == "failed":
-                failed.append(row["key"])
+            if ok:
+                store.put(row)
+                computed += 1
+                if row["status"] == "failed":
+                    failed.append(row["key"])
+            else:
+                lost[point.key] = row
             if progress:
-                progress(done, min(slots, total - done), len(failed), total)
+                progress(done, min(slots, total - done), len(failed) + len(lost), total)
     finally:
         ex.close()
-    return computed, reused, failed
+    return computed, reused, failed, lost
 
 
 def run_study(spec: StudySpec, out: str | Path, executor="local", workers: int = 1, scheduler: str | None = None,
@@ -196,13 +203,13 @@ def run_study(spec: StudySpec, out: str | Path, executor="local", workers: int =
     store = PointStore(out)
     with store.lock():  # a second study on the same directory raises StoreBusy before writing anything
         (out / "study.json").write_text(json.dumps(spec_dict(spec), indent=1, default=str))
-        computed, reused, failed = _run_points(spec.points(), store, executor, workers, scheduler, progress,
-                                               retry_failed)
+        computed, reused, failed, lost = _run_points(spec.points(), store, executor, workers, scheduler, progress,
+                                                     retry_failed)
         table = study_table(spec, store)
         csv, parquet = out / f"{_slug(spec.name)}.csv", out / f"{_slug(spec.name)}.parquet"
         table.to_csv(csv, index=False)
         table.to_parquet(parquet, index=False)
-    return StudyResult(table, computed, reused, failed, csv, parquet, store.set_aside)
+    return StudyResult(table, computed, reused, failed, csv, parquet, store.set_aside, lost)
 
 
 def _slug(name: str, default: str = "study") -> str:

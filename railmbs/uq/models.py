@@ -102,8 +102,10 @@ class CriticalSpeedModel:
             root = self.store
         try:
             store = PointStore(root)
-            run_points(points, store, self.executor, self.workers, self.scheduler, self.progress)
-            rows = [store.get(p.key) for p in points]
+            lost = run_points(points, store, self.executor, self.workers, self.scheduler, self.progress)[3]
+            # a lost evaluation (its worker died) is a failed one here, and is not stored: a restart computes it
+            rows = [p.describe() | {"status": "failed", "message": f"lost: {lost[p.key]}"} if p.key in lost
+                    else store.get(p.key) for p in points]
         finally:
             if tmp is not None:
                 tmp.cleanup()
