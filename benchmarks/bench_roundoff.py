@@ -5,6 +5,8 @@ for the host CPU, BLAS picks its kernels by CPU).
 
     python benchmarks/bench_roundoff.py [--case NAME ...] [--jobs 2] [--eps 0 1e-12 -1e-12 1e-10 -1e-10]
 
+(``wheelset_workers`` starts worker processes of its own: run it with ``--jobs 1``.)
+
 Near a fold of the periodic branch the outcome of a run (hunting or decayed) flips under such
 changes, so the v_n of a bisection moves by one or more resolution steps: the spread printed here
 (largest minus smallest v_n over the perturbations, m/s) is what a test comparing these speeds must
@@ -63,10 +65,35 @@ def wheelset_methods(eps: float) -> dict:
            "sweep": nonlinear_critical_speed(m, "sweep", v_linear=v_lin, options=opt)}
     w = assemble(cooperrider.wheelset(), 30.0)
     for method in ("sweep", "continuation"):
-        for workers in (1, 2):
-            out[f"cooperrider wheelset {method} {workers}w"] = nonlinear_critical_speed(
-                w, method, v_start=60.0, options=opt, workers=workers)
+        out[f"cooperrider wheelset {method}"] = nonlinear_critical_speed(w, method, v_start=60.0, options=opt)
     return out
+
+
+def wheelset_workers(eps: float) -> dict:
+    """tests/test_parallel_search.py: the Cooperrider wheelset with 2 workers (run with --jobs 1: the
+    searches start processes of their own)."""
+    w = assemble(cooperrider.wheelset(), 30.0)
+    opt = _perturbed(WS_OPT, eps)
+    return {f"{method} 2 workers": nonlinear_critical_speed(w, method, v_start=60.0, options=opt, workers=2)
+            for method in ("sweep", "continuation")}
+
+
+def wheelset_resumed(eps: float) -> dict:
+    """tests/test_stability.py::test_a_bracket_that_still_hunts_at_the_reference_step_resumes_the_continuation:
+    the hunting state at 44 m/s (1 ms implicit step, from the run at 50 m/s), then the continuation
+    resumed at 0.25 ms from 44 m/s."""
+    from railmbs.stability import disturbed_everywhere
+    from railmbs.stability.continuation import _continuation_resumed
+    from railmbs.stability.runs import CriticalSpeedResult, _Runner
+
+    m = _s1002_wheelset()
+    coarse, ref_opt = replace(WS_OPT, solver="implicit", step=1e-3), replace(WS_OPT, solver="implicit", step=2.5e-4)
+    r = _Runner(m, "ws.y", coarse, CriticalSpeedResult(math.nan, math.nan, "", 1.0))
+    x50 = r.run(50.0, disturbed_everywhere(m, 4.5e-3 * (1.0 + eps)))[2]
+    st, _, x44, _ = r.run(44.0, x50)
+    res = CriticalSpeedResult(math.nan, math.nan, "continuation", WS_OPT.resolution)
+    _continuation_resumed(_Runner(m, "ws.y", ref_opt, res), 44.0, x44)
+    return {f"resumed from 44 m/s ({st} there)": res}
 
 
 def regression_rows(eps: float) -> dict:
@@ -94,13 +121,16 @@ def regression_rows(eps: float) -> dict:
 
 
 CASES = {"truck_auto_step": truck_auto_step, "wheelset_methods": wheelset_methods,
+         "wheelset_workers": wheelset_workers, "wheelset_resumed": wheelset_resumed,
          "regression_rows": regression_rows}
 
 
 def _one(case: str, eps: float) -> tuple[str, float, dict, float]:
     t0 = time.perf_counter()
     res = CASES[case](eps)
-    vals = {k: (v if isinstance(v, tuple) else (float(v.v_nonlinear), v.status)) for k, v in res.items()}
+    vals = {k: (v if isinstance(v, tuple) else
+                (float(v.v_nonlinear), v.status if v.status != "failed" else f"failed: {v.message}"))
+            for k, v in res.items()}
     return case, eps, vals, time.perf_counter() - t0
 
 

@@ -58,6 +58,16 @@ class IrregularityError(ValueError):
     """Invalid irregularity input; the message names the parameter and its unit."""
 
 
+#: the most samples an irregularity may have per direction (8e7 bytes each): beyond, an error
+MAX_SAMPLES = 10_000_000
+
+
+def _samples(n: float, what: str) -> None:
+    if not n <= MAX_SAMPLES:
+        raise IrregularityError(f"{what} gives {n:.3g} samples, more than {MAX_SAMPLES:.0e}: use a shorter "
+                                "length or a larger ds")
+
+
 def _positive(name: str, value: float, unit: str) -> float:
     if not (math.isfinite(value) and value > 0):
         raise IrregularityError(f"{name} must be positive ({unit}), got {value}")
@@ -149,6 +159,8 @@ def sinusoidal(lateral: float = 0.0, vertical: float = 0.0, cross_level: float =
     """Sinusoids of amplitudes ``lateral``, ``vertical`` (m) and ``cross_level`` (rad) and one
     ``wavelength`` (m): a sin(2 pi (s - start) / wavelength + phase)."""
     _positive("wavelength", wavelength, "m")
+    _positive("ds", ds, "m")
+    _samples(wavelength / ds, f"wavelength / ds = {wavelength:g} m / {ds:g} m")
     n = max(8, int(round(wavelength / ds)))
     h = wavelength / n
     s = h * np.arange(n)
@@ -235,6 +247,7 @@ def from_psd(lateral: Callable | None = None, vertical: Callable | None = None, 
                                 f"{wavelength_min / 4:g} m (got ds = {ds} m)")
     if wavelength_max > length / 2:
         raise IrregularityError(f"length = {length} m must be at least twice wavelength_max = {wavelength_max} m")
+    _samples(length / ds, f"length / ds = {length:g} m / {ds:g} m")
     n = int(round(length / ds))
     cols = []
     for i, spec in enumerate((lateral, vertical, cross_level)):
