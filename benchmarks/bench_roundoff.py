@@ -3,7 +3,7 @@ repeated with its start disturbance changed by a relative 1e-12 and 1e-10 (both 
 start states that differ at the level at which two machines' arithmetic differs (numba compiles
 for the host CPU, BLAS picks its kernels by CPU).
 
-    python benchmarks/bench_roundoff.py [--case NAME ...] [--jobs 2] [--eps 0 1e-12 -1e-12 1e-10 -1e-10]
+    python benchmarks/bench_roundoff.py [--case NAME ...] [--jobs 2] [--eps 0,1e-12,-1e-12,1e-10,-1e-10]
 
 (``wheelset_workers`` starts worker processes of its own: run it with ``--jobs 1``.)
 
@@ -137,7 +137,9 @@ def _one(case: str, eps: float) -> tuple[str, float, dict, float]:
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--case", nargs="*", default=list(CASES), choices=list(CASES))
-    ap.add_argument("--eps", nargs="*", type=float, default=[0.0, 1e-12, -1e-12, 1e-10, -1e-10])
+    ap.add_argument("--eps", type=lambda t: [float(v) for v in t.split(",")],
+                    default=[0.0, 1e-12, -1e-12, 1e-10, -1e-10],
+                    help="relative changes of the start disturbance, comma-separated (--eps=-1e-12,1e-12)")
     ap.add_argument("--jobs", type=int, default=2)
     a = ap.parse_args(argv)
     from joblib import Parallel, delayed
