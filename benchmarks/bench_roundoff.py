@@ -120,7 +120,18 @@ def regression_rows(eps: float) -> dict:
     return out
 
 
-CASES = {"truck_auto_step": truck_auto_step, "wheelset_methods": wheelset_methods,
+def flanged_wickens(eps: float) -> dict:
+    """tests/test_uq.py and tests/test_study.py: the flanged Wickens wheelset (v_n = V_c = 46.271 m/s, a
+    Hopf point, no fold), 8 s and 2 s runs from 50 m/s."""
+    m = assemble(cooperrider.wickens_a_flanged(), 40.0)
+    out = {}
+    for t_run, res in ((8.0, 0.1), (2.0, 0.5)):
+        opt = _perturbed(CriticalSpeedOptions(t_run=t_run, speed_step=2.0, resolution=res, v_min=10.0), eps)
+        out[f"{t_run:g} s runs"] = nonlinear_critical_speed(m, "continuation", v_start=50.0, options=opt)
+    return out
+
+
+CASES = {"truck_auto_step": truck_auto_step, "flanged_wickens": flanged_wickens, "wheelset_methods": wheelset_methods,
          "wheelset_workers": wheelset_workers, "wheelset_resumed": wheelset_resumed,
          "regression_rows": regression_rows}
 
