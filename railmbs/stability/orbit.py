@@ -260,7 +260,8 @@ def _step(prob: OrbitProblem, p: OrbitPoint, tau: np.ndarray, step: float):
     secant = u - p.u
     if secant @ tau < 0.5 * step or np.linalg.norm(secant) > 2.0 * step:
         raise SolveError("the corrector left the predicted neighbourhood (another branch?)")
-    return prob.evaluate(u, N, it, tangent_hint=tau), secant, it
+    basis = p.subspace.basis if p.subspace is not None else None  # carried along the branch
+    return prob.evaluate(u, N, it, tangent_hint=tau, basis=basis), secant, it
 
 
 def _retraced(pts: list) -> OrbitPoint | None:
@@ -563,7 +564,8 @@ def locate_fold(prob: OrbitProblem, pts: list, k: int, opt: OrbitOptions) -> tup
     if best is None:
         return None, "no parabola through the turning orbits"
     fine = N if prob.opt.fold_step is None else max(1, int(np.ceil(prob.unpack(best[0])[1] / prob.opt.fold_step)))
-    return prob.evaluate(best[0], N, best[1], monodromy_steps=fine), "newton"
+    basis = pts[k].subspace.basis if pts[k].subspace is not None else None
+    return prob.evaluate(best[0], N, best[1], monodromy_steps=fine, basis=basis), "newton"
 
 
 def locate_bifurcations(prob: OrbitProblem, br: Branch, opt: OrbitOptions) -> None:

@@ -43,6 +43,7 @@ from ..engine import Model
 from ..engine.flow import FLOW_SOLVERS, flow
 
 SCALED_TOL = 1e-8  # Newton tolerance in scaled units (length scale 1 mm: 1e-11 m)
+MONODROMY = ("full", "subspace")
 
 
 @dataclass(frozen=True)
@@ -65,7 +66,13 @@ class ShootingOptions:
     spacing travelled, see docs/ARCHITECTURE.md); neutral: 1/s, Floquet exponents ln|mu| / T with
     absolute value below this count as neutral, neither stable nor unstable; record: output
     intervals per period for the amplitude of an orbit; workers: processes for the monodromy
-    matrix's runs (1: in this process; more: a :class:`~railmbs.engine.pool.FlowPool`).
+    matrix's runs (1: in this process; more: a :class:`~railmbs.engine.pool.FlowPool`); monodromy:
+    ``"full"`` (every column by central differences, 2 n runs per orbit) or ``"subspace"`` (the
+    multipliers with modulus above ``rho`` from the dominant invariant subspace, 2 m runs per
+    iteration for m vectors; :mod:`railmbs.stability.subspace`): the subspace keeps
+    ``subspace_margin`` Ritz values below ``rho`` and is iterated until its invariance residual is
+    below ``subspace_tol`` (relative); it is carried from orbit to orbit along a branch, and the full
+    matrix is formed only at seeds.
     """
 
     solver: str = "rk4"
@@ -81,6 +88,10 @@ class ShootingOptions:
     neutral: float = 1e-4
     record: int = 200
     workers: int = 1
+    monodromy: str = "full"
+    rho: float = 0.5
+    subspace_margin: int = 2
+    subspace_tol: float = 1e-3
 
     def __post_init__(self) -> None:
         if self.solver not in FLOW_SOLVERS:
@@ -96,6 +107,14 @@ class ShootingOptions:
             raise ValueError(f"fold_step must be positive (s), got {self.fold_step}")
         if self.max_newton < 1 or self.record < 8:
             raise ValueError("max_newton must be at least 1 and record at least 8")
+        if self.monodromy not in MONODROMY:
+            raise ValueError(f"monodromy must be one of {MONODROMY}, got {self.monodromy!r}")
+        if not 0 < self.rho < 1:
+            raise ValueError(f"rho must lie in (0, 1) (multiplier modulus), got {self.rho}")
+        if not (isinstance(self.subspace_margin, int) and self.subspace_margin >= 1):
+            raise ValueError(f"subspace_margin must be a whole number >= 1 (Ritz values), got {self.subspace_margin!r}")
+        if not self.subspace_tol > 0:
+            raise ValueError(f"subspace_tol must be positive (relative), got {self.subspace_tol}")
 
 
 @dataclass
@@ -134,6 +153,7 @@ class OrbitPoint:
     steps: int = 0
     u: np.ndarray = field(default=None, repr=False)
     jacobian: np.ndarray = field(default=None, repr=False)
+    subspace: object = field(default=None, repr=False)  # DominantSubspace when monodromy="subspace"
 
     @property
     def floquet_exponents(self) -> np.ndarray:
@@ -147,7 +167,8 @@ class OrbitPoint:
                 "kink": float(self.kink), "monodromy_error": float(self.monodromy_error),
                 "trivial_multiplier": [float(np.real(self.trivial_multiplier)),
                                        float(np.imag(self.trivial_multiplier))],
-                "largest_multipliers": [[float(m.real), float(m.imag)] for m in mu[:4]]}
+                "largest_multipliers": [[float(m.real), float(m.imag)] for m in mu[:4]],
+                **({"subspace": self.subspace.checks()} if self.subspace is not None else {})}
 
 
 class SolveError(RuntimeError):
@@ -199,6 +220,7 @@ class OrbitProblem:
         self.section_unknown = int(np.flatnonzero(self.keep == self.j)[0])  # the observed coordinate in u
         self.runs = 0
         self.simulated = 0.0
+        self.basis = None  # the last dominant subspace (scaled), carried from orbit to orbit
         self.pool = None
         if self.opt.workers > 1:
             from ..engine.pool import FlowPool
@@ -322,7 +344,54 @@ class OrbitProblem:
         J[:, :-2] = Ms[:, self.keep]
         J[:, -2] = PT * self.period_scale / self.scale
         J[:, -1] = PV * self.opt.speed_scale / self.scale
+        if self.opt.monodromy == "subspace":  # the start of the subspace iteration at the next orbit
+            self.basis = _basis_from_matrix(M, f_end, self.scale, self.opt)
         return J, M, f_end, zT, kink, rec
+
+    def monodromy_action(self, u: np.ndarray, steps: int, X: np.ndarray, zT: np.ndarray):
+        """(M_s X, kink, runs): the scaled monodromy matrix M_s = diag(1/scale) M diag(scale) applied
+        to the columns of X (scaled coordinates) by central differences of one-period runs from the
+        orbit's state (``zT``: its end state from the base run), and the largest difference of a
+        forward and a backward column relative to the largest column."""
+        z, T, V = self.unpack(u)
+        h = self.opt.fd_step
+        tasks = []
+        for x in X.T:
+            d = h * self.scale * x
+            tasks += [(z + d, T, V), (z - d, T, V)]
+        ends = self.propagate_many(tasks, steps)
+        fwd = np.column_stack([(ends[2 * j] - zT) / (h * self.scale) for j in range(X.shape[1])])
+        bwd = np.column_stack([(zT - ends[2 * j + 1]) / (h * self.scale) for j in range(X.shape[1])])
+        MX = 0.5 * (fwd + bwd)
+        kink = float(np.linalg.norm(fwd - bwd, axis=0).max() / max(np.linalg.norm(MX, axis=0).max(), 1e-300))
+        return MX, kink, len(tasks)
+
+    def subspace_jacobian(self, u: np.ndarray, steps: int, start: np.ndarray | None = None):
+        """As :meth:`jacobian`, with the monodromy part from the dominant subspace
+        (:func:`~railmbs.stability.subspace.dominant_subspace`, started from ``start``, n x k scaled
+        columns, default the flow direction alone): the residual's Jacobian uses the rank-m
+        approximation of M (Newton on the dominant subspace, Picard on its complement). Returns (J,
+        DominantSubspace, vector field at the section SI, end state, recorded base run)."""
+        from .subspace import dominant_subspace
+
+        z, T, V = self.unpack(u)
+        zT, rec = self.propagate(z, T, V, steps, record=self.opt.record)
+        h = self.opt.fd_step
+        dT = h * self.period_scale
+        dV = h * self.opt.speed_scale
+        zTp, zTm, zVp, zVm = self.propagate_many([(z, T + dT, V), (z, T - dT, V), (z, T, V + dV),
+                                                  (z, T, V - dV)], steps)
+        f_end = self.vector_field(zT, V)
+        fs = f_end / self.scale
+        sub = dominant_subspace(lambda X: self.monodromy_action(u, steps, X, zT), fs,
+                                np.zeros((self.n, 0)) if start is None else start, rho=self.opt.rho,
+                                margin=self.opt.subspace_margin, tol=self.opt.subspace_tol)
+        J = np.empty((self.n, self.n + 1))
+        Ms = sub.monodromy() - np.eye(self.n)
+        J[:, :-2] = Ms[:, self.keep]
+        J[:, -2] = (zTp - zTm) / (2 * dT) * self.period_scale / self.scale
+        J[:, -1] = (zVp - zVm) / (2 * dV) * self.opt.speed_scale / self.scale
+        return J, sub, f_end, zT, rec
 
     # --- Newton -------------------------------------------------------------------------------
     def solve(self, u0: np.ndarray, J0: np.ndarray, c: np.ndarray, steps: int) -> tuple[np.ndarray, int, int]:
@@ -372,9 +441,14 @@ class OrbitProblem:
                          f"{np.linalg.norm(G):.3g}, last correction {np.linalg.norm(du):.3g})", last=u)
 
     def evaluate(self, u: np.ndarray, steps: int, newton: int = 0, tangent_hint: np.ndarray | None = None,
-                 monodromy_steps: int | None = None) -> OrbitPoint:
+                 monodromy_steps: int | None = None, basis: np.ndarray | None = None) -> OrbitPoint:
         """The orbit at converged unknowns ``u``: Jacobian, multipliers, amplitude, tangent; the
-        monodromy matrix from runs of ``monodromy_steps`` steps (default ``steps``)."""
+        monodromy matrix from runs of ``monodromy_steps`` steps (default ``steps``). With
+        ``monodromy="subspace"`` the multipliers above ``rho`` come from the dominant subspace,
+        started from ``basis`` (scaled, e.g. the subspace of the orbit before; default: the
+        subspace this problem found last)."""
+        if self.opt.monodromy == "subspace":
+            return self._evaluate_subspace(u, steps, newton, tangent_hint, monodromy_steps, basis)
         J, M, f_end, zT, kink, rec = self.jacobian(u, monodromy_steps or steps)
         z, T, V = self.unpack(u)
         mu_all, vecs = np.linalg.eig(M)
@@ -395,6 +469,37 @@ class OrbitProblem:
         reliable = kink < self.opt.kink_tol and err < self.opt.monodromy_tol
         return OrbitPoint(V, T, amp, self.state(z), mu, trivial, kink, stable, reliable, float(z[self.j]), tangent,
                           newton, monodromy_error=err, steps=steps, u=u.copy(), jacobian=J)
+
+    def _evaluate_subspace(self, u, steps, newton, tangent_hint, monodromy_steps, basis) -> OrbitPoint:
+        start = basis if basis is not None else self.basis
+        J, sub, f_end, zT, rec = self.subspace_jacobian(u, monodromy_steps or steps, start)
+        self.basis = sub.basis
+        z, T, V = self.unpack(u)
+        mu = sub.multipliers
+        stable = bool(np.all(np.log(np.abs(mu[np.abs(mu) > 0])) / T <= self.opt.neutral))
+        if monodromy_steps not in (None, steps):
+            _, rec = self.propagate(z, T, V, steps, record=self.opt.record)
+        amp = half_range(rec.q[:, self.model.index(self.observe)])
+        tangent = null_vector(J, tangent_hint)
+        err = float(abs(sub.trivial - 1.0))
+        reliable = (sub.kink < self.opt.kink_tol and err < self.opt.monodromy_tol
+                    and sub.residual < 10 * self.opt.subspace_tol and not sub.discarded > self.opt.rho)
+        return OrbitPoint(V, T, amp, self.state(z), mu, sub.trivial, sub.kink, stable, reliable, float(z[self.j]),
+                          tangent, newton, monodromy_error=err, steps=steps, u=u.copy(), jacobian=J, subspace=sub)
+
+
+def _basis_from_matrix(M: np.ndarray, f: np.ndarray, scale: np.ndarray, opt: ShootingOptions) -> np.ndarray:
+    """A starting basis of the dominant subspace from a full monodromy matrix (SI): the real Schur
+    vectors of its eigenvalues above ``rho`` plus the margin, in scaled coordinates, the flow direction
+    first."""
+    from scipy.linalg import schur
+
+    from .subspace import orthonormal_with
+
+    Ms = M * scale[None, :] / scale[:, None]
+    T, Z, sdim = schur(Ms, output="real", sort=lambda re, im: np.hypot(re, im) > opt.rho)
+    m = min(Ms.shape[0], sdim + opt.subspace_margin + 1)
+    return orthonormal_with(f / scale, Z[:, :m])[:, :m]
 
 
 def null_vector(J: np.ndarray, hint: np.ndarray | None = None) -> np.ndarray:

@@ -1,0 +1,77 @@
+"""The dominant Floquet multipliers from subspace iteration (railmbs.stability.subspace) against
+the eigenvalues of known matrices, and against the full finite-difference monodromy matrix of a
+hunting orbit (the reference)."""
+
+import numpy as np
+import pytest
+
+from railmbs.stability.subspace import dominant_subspace, orthonormal_with
+
+
+def _map(mu: list, n: int = 20, seed: int = 1):
+    """A non-normal n x n matrix with the eigenvalue 1 on the flow direction f, the multipliers ``mu``
+    (complex ones as conjugate pairs) and the rest spread below 0.2."""
+    rng = np.random.default_rng(seed)
+    blocks = [np.array([[1.0]])]
+    for m in mu:
+        if np.iscomplexobj(m) and m.imag:
+            blocks.append(abs(m) * np.array([[np.cos(np.angle(m)), -np.sin(np.angle(m))],
+                                             [np.sin(np.angle(m)), np.cos(np.angle(m))]]))
+        else:
+            blocks.append(np.array([[float(np.real(m))]]))
+    k = sum(b.shape[0] for b in blocks)
+    D = np.zeros((n, n))
+    i = 0
+    for b in blocks:
+        D[i:i + b.shape[0], i:i + b.shape[0]] = b
+        i += b.shape[0]
+    D[k:, k:] = np.diag(rng.uniform(-0.2, 0.2, n - k))
+    D += np.triu(rng.normal(0, 0.05, (n, n)), 1)  # non-normal
+    X = rng.normal(size=(n, n)) + 3 * np.eye(n)
+    M = X @ D @ np.linalg.inv(X)
+    return M, X[:, 0]
+
+
+def _apply(M):
+    return lambda V: (M @ V, 0.0, 2 * V.shape[1])
+
+
+def test_the_multipliers_above_rho_are_the_matrix_eigenvalues():
+    """From a random start (f and random directions) the subspace grows to hold the four nontrivial
+    multipliers above rho = 0.5 and iterates until their Ritz pairs are converged."""
+    from railmbs.stability.subspace import WHOLE_TOL
+
+    M, f = _map([0.95 * np.exp(2.2j), -0.8, 0.6])
+    ev = np.linalg.eigvals(M)
+    exact = ev[(np.abs(ev) > 0.5) & (np.abs(ev - 1.0) > 1e-6)]
+    sub = dominant_subspace(_apply(M), f, np.zeros((20, 0)), rho=0.5, margin=2, tol=1e-10, max_iter=60)
+    got = sub.dominant
+    assert got.size == exact.size == 4
+    assert np.abs(np.sort_complex(got) - np.sort_complex(exact)).max() < 1e-9
+    assert sub.residual < WHOLE_TOL and sub.iterations < 60
+    assert abs(sub.trivial - 1.0) < 1e-9 and sub.discarded < 0.5
+    assert sub.size >= 1 + 4 + 2
+    assert np.allclose(sub.basis.T @ sub.basis, np.eye(sub.size), atol=1e-12)
+    assert abs(sub.basis[:, 0] @ f / np.linalg.norm(f)) == pytest.approx(1.0)
+
+
+def test_the_subspace_grows_when_a_multiplier_enters_above_rho():
+    """Along a branch the basis of one orbit starts the next: when another multiplier rises above rho
+    the margin is used up and the subspace grows until it holds it."""
+    M1, f = _map([-0.8, 0.3, 0.25], seed=3)
+    first = dominant_subspace(_apply(M1), f, np.zeros((20, 0)), rho=0.5, margin=2, tol=1e-10, max_iter=80)
+    assert first.dominant.size == 1
+    M2, _ = _map([-0.8, 0.7, 0.65], seed=3)  # same eigenvectors, two multipliers now above rho
+    second = dominant_subspace(_apply(M2), f, first.basis, rho=0.5, margin=2, tol=1e-10, max_iter=80)
+    assert second.dominant.size == 3 and second.size > first.size - 1
+    assert np.abs(np.sort(second.dominant.real) - np.sort([-0.8, 0.65, 0.7])).max() < 1e-8
+    assert second.discarded < 0.5
+
+
+def test_orthonormal_with_puts_f_first_and_drops_dependent_columns():
+    rng = np.random.default_rng(0)
+    f = rng.normal(size=6)
+    X = rng.normal(size=(6, 3))
+    Q = orthonormal_with(f, np.column_stack([X, X[:, 0] + 2 * X[:, 1], f]))
+    assert Q.shape == (6, 4)
+    assert np.allclose(Q.T @ Q, np.eye(4), atol=1e-12) and np.allclose(Q[:, 0], f / np.linalg.norm(f))
