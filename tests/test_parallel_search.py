@@ -59,7 +59,10 @@ def test_parallel_sweep_and_continuation_give_the_serial_v_n(wheelset):
     """With two workers the sweep runs its start states at once and the bisection tries two speeds per
     round (trisection): v_n within the resolution of the one-process search, the same classification
     wherever both ran the same speed from the same start (the sweep restarts every run from the start
-    states), fewer bisection rounds. The continuation likewise."""
+    states), fewer bisection rounds. The continuation likewise. Round-off does not move these speeds
+    (benchmarks/bench_roundoff.py, cases wheelset_methods and wheelset_workers: 42.5 m/s with one
+    process, 42.5926 with two, for start disturbances changed by a relative 1e-12 and 1e-10), so the
+    resolution is the tolerance."""
     opt = OPT
     for method in ("sweep", "continuation"):
         one = nonlinear_critical_speed(wheelset, method, v_start=60.0, options=opt)

@@ -4,7 +4,9 @@
 ``regression.csv``: the project's own results (kind ``regression``, never described as published),
 each row with the options, commit and date that produced it. The quick tests check both tables'
 schema and provenance; the slow test recomputes the rows marked ``ci`` with the study runner and
-asserts agreement within the row's resolution plus its measured sensitivity to arbitrary options;
+asserts agreement within the row's resolution plus its measured sensitivity to arbitrary options
+(round-off does not move the three ``ci`` rows: benchmarks/bench_roundoff.py, case regression_rows,
+gave the table's speeds to the last digit for start disturbances changed by a relative 1e-12 and 1e-10);
 the rows not marked ``ci`` (long searches, e.g. the four-axle car) are recomputed by the
 ``validation`` test."""
 

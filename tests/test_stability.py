@@ -268,7 +268,9 @@ def test_classify_distinguishes_decay_growth_and_limit_cycles():
 def test_sweep_agrees_with_continuation(s1002_wheelset, wheelset_linear, wheelset_continuation):
     """Measured: both 42.42 m/s. The sweep restarts from 4.5 mm at every speed, so it can never find
     hunting below the speed down to which the continuation carries the motion; near v_n the motion
-    decays slowly, so allow one step of the resolution more than the brackets' width."""
+    decays slowly, so allow one step of the resolution more than the brackets' width. Round-off does not
+    move either (benchmarks/bench_roundoff.py, case wheelset_methods: 42.4224 m/s for start
+    disturbances changed by a relative 1e-12 and 1e-10)."""
     res = nonlinear_critical_speed(s1002_wheelset, "sweep", v_linear=wheelset_linear.v_linear, options=OPT)
     v_c = wheelset_continuation.v_nonlinear
     print(f"sweep v_n {res.v_nonlinear:.2f} m/s vs continuation {v_c:.2f} m/s")

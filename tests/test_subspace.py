@@ -48,7 +48,7 @@ def test_the_multipliers_above_rho_are_the_matrix_eigenvalues():
     got = sub.dominant
     assert got.size == exact.size == 4
     assert np.abs(np.sort_complex(got) - np.sort_complex(exact)).max() < 1e-9
-    assert sub.residual < WHOLE_TOL and sub.iterations < 60
+    assert sub.residual < 1e-10 and sub.invariance < WHOLE_TOL and sub.iterations < 60
     assert abs(sub.trivial - 1.0) < 1e-9 and sub.discarded < 0.5
     assert sub.size >= 1 + 4 + 2
     assert np.allclose(sub.basis.T @ sub.basis, np.eye(sub.size), atol=1e-12)
@@ -75,3 +75,51 @@ def test_orthonormal_with_puts_f_first_and_drops_dependent_columns():
     Q = orthonormal_with(f, np.column_stack([X, X[:, 0] + 2 * X[:, 1], f]))
     assert Q.shape == (6, 4)
     assert np.allclose(Q.T @ Q, np.eye(4), atol=1e-12) and np.allclose(Q[:, 0], f / np.linalg.norm(f))
+
+
+@pytest.fixture(scope="module")
+def truck_orbit(cooperrider):
+    """The RSGEO truck (smoothed over 0.1 mm) on its flange-contact orbit at 60 m/s, solved with the
+    full monodromy matrix, and that matrix (the reference)."""
+    from railmbs.engine import assemble
+    from railmbs.stability import OrbitProblem, ShootingOptions, disturbed_everywhere
+    from railmbs.stability.orbit import seed_from_run, solve_at_speed
+
+    model = assemble(cooperrider.truck(table="rsgeo", G=cooperrider.DYTSI_G, smoothing=1e-4), 65.0)
+    prob = OrbitProblem(model, options=ShootingOptions(step=2.5e-4))
+    z, T, _ = seed_from_run(prob, 60.0, disturbed_everywhere(model, 7.5e-3), 6.0, 1e-5)
+    prob.period_scale = T
+    p = solve_at_speed(prob, z, T, 60.0)
+    _, M, f, *_ = prob.jacobian(p.u, p.steps)
+    return model, prob, p, M, f
+
+
+@pytest.mark.slow
+def test_truck_multipliers_from_the_subspace_equal_the_full_matrix(truck_orbit):
+    """The multipliers above rho = 0.5 of the truck's orbit from the dominant subspace agree with the
+    full matrix's within 1e-3, from the full matrix's basis (as along a branch, where the basis of the
+    orbit before starts the iteration: measured the leading five within 4.2e-5 in one iteration of 16
+    runs, against 63 runs for the matrix); the trivial one is 1. (From the flow direction and random
+    directions alone, which the search never does: seeds get the full matrix, 7 iterations of 90 runs
+    left the four above rho 1.3e-3 from the full matrix's at the default subspace_tol.)"""
+    from railmbs.stability import OrbitProblem, ShootingOptions
+    from railmbs.stability.shooting import _basis_from_matrix
+
+    model, full, p, M, f = truck_orbit
+    prob = OrbitProblem(model, options=ShootingOptions(step=2.5e-4, monodromy="subspace"))
+    prob.period_scale = full.period_scale
+    q = prob.evaluate(p.u, p.steps, basis=_basis_from_matrix(M, f, prob.scale, prob.opt))
+    sub = q.subspace
+    above = p.multipliers[np.abs(p.multipliers) > 0.5]
+    diff_above = np.abs(np.sort_complex(sub.dominant) - np.sort_complex(above)).max()
+    ref, got = p.multipliers[:5], q.multipliers[:5]
+    diff = np.abs(np.sort_complex(got) - np.sort_complex(ref)).max()
+    print(f"{sub.checks()}; leading {np.round(got, 5)}; full {np.round(ref, 5)}; difference "
+          f"{diff:.2e} (above rho {diff_above:.2e})")
+    assert sub.dominant.size == above.size and diff_above < 1e-3
+    assert abs(sub.trivial - 1.0) < 2e-3 and q.reliable
+    assert sub.discarded < 0.5
+    assert q.stable == p.stable
+    # the leading five (0.483, below rho, too) in one iteration
+    assert diff < 1e-3
+    assert sub.iterations == 1 and sub.runs < 2 * full.n / 3

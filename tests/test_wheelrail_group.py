@@ -185,11 +185,21 @@ def test_auto_step_needs_the_implicit_solver():
         CriticalSpeedOptions(step="auto", solver="implicit").integrator()
 
 
+#: m/s, how far this run-based v_n of the truck moves under round-off (benchmarks/bench_roundoff.py,
+#: case truck_auto_step: the start disturbance changed by a relative 1e-13 to 1e-9, 15 perturbations
+#: on one machine): step='auto' 56.16-56.72, 2.5e-4 s 56.25-57.03 m/s; the two searches from the same
+#: perturbed start differ by up to 0.78 m/s. Near the fold the motion lingers for longer than the 4 s
+#: runs, so a run's outcome flips with the last bits of the state (another CPU: 56.25 here against
+#: 56.41 m/s on the machine whose CI passed, with the same packages)
+ROUNDOFF_SPREAD = 0.8
+
+
 @pytest.mark.slow
 def test_auto_step_search_gives_the_fixed_step_v_n(cooperrider):
     """Continuation v_n of the truck (4 s runs, 0.25 m/s) with step='auto' equals the one with the
-    validated 2.5e-4 s step. Measured on the car (docs/ARCHITECTURE.md, Speed): 60.156 m/s both,
-    25 s against 67 s wall."""
+    validated 2.5e-4 s step within the resolution plus the round-off spread of both (ROUNDOFF_SPREAD;
+    the 0.25 m/s asserted before failed on another CPU: 56.25 against 56.5625). Measured on the car
+    (docs/ARCHITECTURE.md, Speed): 60.156 m/s both, 25 s against 67 s wall."""
     from railmbs.stability import nonlinear_critical_speed
 
     res = {}
@@ -203,7 +213,8 @@ def test_auto_step_search_gives_the_fixed_step_v_n(cooperrider):
     assert auto.status == fixed.status == "converged"
     assert auto.run["step_choice"]["step_s"] > 2.5e-4
     assert "implicit step" in auto.message
-    assert abs(auto.v_nonlinear - fixed.v_nonlinear) <= 0.25
+    assert abs(auto.v_nonlinear - fixed.v_nonlinear) <= 0.25 + ROUNDOFF_SPREAD
+    assert 55.5 < auto.v_nonlinear < 57.5 and 55.5 < fixed.v_nonlinear < 57.5  # 56.16-57.03 measured
 
 
 def test_wheelsets_with_different_tables_are_evaluated_one_by_one(cooperrider):

@@ -372,7 +372,10 @@ def _follow(prob: OrbitProblem, p0: OrbitPoint, direction: float, opt: OrbitOpti
         if short >= STALL_STEPS:
             return pts, (f"stalled near {q.speed:.2f} m/s ({q.amplitude * 1e3:.2f} mm): {STALL_STEPS} steps below "
                          f"{STALL} x ds_min, a non-smooth point the corrector cannot pass"), "failed"
-        ds = min(ds * 1.5, opt.ds_max) if it <= 5 else ds * 0.7 if it >= 8 else ds
+        # corrector iterations of an easy and of a hard step (Newton-Picard converges linearly on the
+        # complement of the subspace: measured 12-16 iterations where full Newton takes 7)
+        easy, hard = (5, 8) if prob.opt.monodromy == "full" else (12, 20)
+        ds = min(ds * 1.5, opt.ds_max) if it <= easy else ds * 0.7 if it >= hard else ds
         back = _retraced(pts)
         if back is not None:
             return pts, (f"turned back onto its own orbits near {q.speed:.2f} m/s (at {back.speed:.2f} m/s, "

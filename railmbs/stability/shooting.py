@@ -72,7 +72,9 @@ class ShootingOptions:
     iteration for m vectors; :mod:`railmbs.stability.subspace`): the subspace keeps
     ``subspace_margin`` Ritz values below ``rho`` and is iterated until its invariance residual is
     below ``subspace_tol`` (relative); it is carried from orbit to orbit along a branch, and the full
-    matrix is formed only at seeds.
+    matrix is formed only at seeds; max_picard: iterations per solve in that mode (each one run; they
+    converge linearly on the complement, at the rate of its largest multiplier: measured on the truck,
+    12 iterations for a step that full Newton takes in 7).
     """
 
     solver: str = "rk4"
@@ -92,6 +94,7 @@ class ShootingOptions:
     rho: float = 0.5
     subspace_margin: int = 2
     subspace_tol: float = 1e-3
+    max_picard: int = 40
 
     def __post_init__(self) -> None:
         if self.solver not in FLOW_SOLVERS:
@@ -105,8 +108,8 @@ class ShootingOptions:
                 raise ValueError(f"{name} must be positive ({unit}), got {getattr(self, name)}")
         if self.fold_step is not None and not self.fold_step > 0:
             raise ValueError(f"fold_step must be positive (s), got {self.fold_step}")
-        if self.max_newton < 1 or self.record < 8:
-            raise ValueError("max_newton must be at least 1 and record at least 8")
+        if self.max_newton < 1 or self.record < 8 or self.max_picard < 1:
+            raise ValueError("max_newton and max_picard must be at least 1 and record at least 8")
         if self.monodromy not in MONODROMY:
             raise ValueError(f"monodromy must be one of {MONODROMY}, got {self.monodromy!r}")
         if not 0 < self.rho < 1:
@@ -420,7 +423,8 @@ class OrbitProblem:
         u = (u0 if start is None else start).copy()
         J = J0.copy()
         G = self.residual(u, steps)
-        for it in range(1, self.opt.max_newton + 1):
+        limit = self.opt.max_newton if self.opt.monodromy == "full" else max(self.opt.max_newton, self.opt.max_picard)
+        for it in range(1, limit + 1):
             r = np.concatenate([G, [c @ (u - u0)]])
             A = np.vstack([J, c])
             try:
@@ -437,7 +441,7 @@ class OrbitProblem:
                 return u, it
             if np.linalg.norm(G) > 1e3:
                 raise SolveError(f"Newton diverged (scaled residual {np.linalg.norm(G):.3g})")
-        raise SolveError(f"Newton did not converge in {self.opt.max_newton} iterations (scaled residual "
+        raise SolveError(f"Newton did not converge in {limit} iterations (scaled residual "
                          f"{np.linalg.norm(G):.3g}, last correction {np.linalg.norm(du):.3g})", last=u)
 
     def evaluate(self, u: np.ndarray, steps: int, newton: int = 0, tangent_hint: np.ndarray | None = None,

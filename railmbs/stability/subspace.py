@@ -35,9 +35,9 @@ class DominantSubspace:
     ``basis``: n x m orthonormal columns in scaled coordinates (z / scale), the flow direction first;
     ``S``: m x m projected monodromy matrix basis^T M basis; ``multipliers``: the nontrivial Ritz
     values (eigenvalues of S without its first row and column), largest modulus first;
-    ``trivial``: f^T M f for the unit flow direction f; ``residual``: the larger of the largest
-    relative residual of the Ritz pairs above ``rho`` and the invariance residual |M V - V S|_F / |S|_F
-    of the whole subspace;
+    ``trivial``: f^T M f for the unit flow direction f; ``residual``: the largest relative residual
+    of the Ritz pairs above ``rho`` (what the multipliers reported rest on); ``invariance``:
+    |M V - V S|_F / |S|_F of the whole subspace, margin included;
     ``discarded``: modulus of the largest Ritz value at or below ``rho`` (nan when every Ritz value
     lies above it); ``kink``: largest difference of a forward and a backward difference column,
     relative to |S|_2; ``iterations``: subspace iterations made; ``runs``: one-period runs they took."""
@@ -47,6 +47,7 @@ class DominantSubspace:
     multipliers: np.ndarray
     trivial: complex
     residual: float
+    invariance: float
     discarded: float
     kink: float
     iterations: int
@@ -68,7 +69,8 @@ class DominantSubspace:
         return self.basis @ self.S @ self.basis.T
 
     def checks(self) -> dict:
-        return {"subspace_size": self.size, "invariance_residual": float(self.residual),
+        return {"subspace_size": self.size, "ritz_residual": float(self.residual),
+                "invariance_residual": float(self.invariance),
                 "first_discarded_ritz": float(self.discarded), "trivial_multiplier": [float(self.trivial.real),
                                                                                       float(self.trivial.imag)],
                 "iterations": self.iterations, "runs": self.runs}
@@ -146,7 +148,7 @@ def dominant_subspace(apply, f: np.ndarray, start: np.ndarray, rho: float = 0.5,
         # the wanted pairs must be converged and the whole subspace nearly invariant (a subspace far
         # from the dominant one can have every Ritz value below rho: nothing to test, and wrong)
         if (worst < tol and residual < max(10 * tol, WHOLE_TOL) and V.shape[1] >= want) or it >= max_iter:
-            return DominantSubspace(V, S, mu, trivial, max(residual, worst), discarded, kink, it, runs, rho)
+            return DominantSubspace(V, S, mu, trivial, worst, residual, discarded, kink, it, runs, rho)
         # next basis: f, then M times the rest (a power step of the whole subspace: its span turns
         # towards the dominant invariant subspace by |mu_m+1 / mu_p| per step), grown by random
         # directions when the margin is used up

@@ -1,0 +1,61 @@
+"""v_n by orbits with the full monodromy matrix (the baseline) and with the dominant subspace
+(``ShootingOptions(monodromy="subspace")``), one after the other in this process: orbits, one-period
+runs, runs per orbit, simulated and wall time, v_n and the fold's leading multipliers, and the ratios.
+
+    python benchmarks/bench_orbit.py [--case truck] [--workers 1] [--modes full,subspace]
+
+Cases: ``truck``, the Cooperrider truck on the published model's RSGEO table smoothed over 0.1 mm,
+its flange-contact branch from a run at 65 m/s from 7.5 mm (the README's tuned seeds; measured
+before: 62 orbits, 4 882 runs, 10.5 min, fold 51.449 m/s on 2 workers).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+from railmbs.vehicles import cooperrider as cr
+
+from railmbs.engine import assemble
+from railmbs.stability import OrbitOptions, ShootingOptions, nonlinear_critical_speed
+
+
+def truck(mode: str, workers: int):
+    model = assemble(cr.truck(table="rsgeo", G=cr.DYTSI_G, smoothing=1e-4), 65.0)
+    opt = OrbitOptions(seed_speeds=(65.0,), seed_amplitudes=(7.5e-3,), seed_time=6.0, v_min=45.0, v_max=66.0,
+                       max_points=48, shooting=ShootingOptions(workers=workers, monodromy=mode))
+    return nonlinear_critical_speed(model, "orbit", v_start=65.0, orbit=opt)
+
+
+CASES = {"truck": truck}
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--case", default="truck", choices=list(CASES))
+    ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--modes", default="full,subspace")
+    a = ap.parse_args(argv)
+    rows = []
+    for mode in a.modes.split(","):
+        t0 = time.perf_counter()
+        res = CASES[a.case](mode, a.workers)
+        wall = time.perf_counter() - t0
+        orbits = sum(len(b.points) for b in res.branches)
+        runs = res.run.get("orbit_runs", 0)
+        folds = [b for br in res.branches for b in br.bifurcations if b.kind == "fold"]
+        fold = min(folds, key=lambda b: abs(b.speed - res.v_nonlinear)) if folds else None
+        mu = "" if fold is None else ", ".join(f"{m:.4f}" for m in np.asarray(fold.multipliers)[:5])
+        rows.append((mode, orbits, runs, res.run.get("simulated_s", 0.0), wall, res.v_nonlinear))
+        print(f"{a.case} {mode}: {res.status}, v_n {res.v_nonlinear:.4f} m/s; {orbits} orbits, {runs} runs "
+              f"({runs / max(orbits, 1):.1f} per orbit), {res.run.get('simulated_s', 0.0):.0f} s simulated, "
+              f"{wall:.0f} s wall; fold multipliers {mu}\n  {res.message}")
+    base = rows[0]
+    for mode, orbits, runs, sim, wall, vn in rows[1:]:
+        print(f"{mode} / {base[0]}: runs {runs / base[2]:.3f}, wall {wall / base[4]:.3f}, "
+              f"v_n {vn - base[5]:+.4f} m/s")
+
+
+if __name__ == "__main__":
+    main()
