@@ -424,6 +424,7 @@ class OrbitProblem:
         J = J0.copy()
         G = self.residual(u, steps)
         limit = self.opt.max_newton if self.opt.monodromy == "full" else max(self.opt.max_newton, self.opt.max_picard)
+        norms = [float(np.linalg.norm(G))]
         for it in range(1, limit + 1):
             r = np.concatenate([G, [c @ (u - u0)]])
             A = np.vstack([J, c])
@@ -441,6 +442,12 @@ class OrbitProblem:
                 return u, it
             if np.linalg.norm(G) > 1e3:
                 raise SolveError(f"Newton diverged (scaled residual {np.linalg.norm(G):.3g})")
+            norms.append(float(np.linalg.norm(G)))
+            # Newton-Picard converges linearly (rate below rho on the complement): three iterations
+            # that do not halve the residual mean it will not, so give up as full Newton would
+            if limit > self.opt.max_newton and it >= 6 and norms[-1] > 0.5 * norms[-4]:
+                raise SolveError(f"Newton-Picard iterations stalled (scaled residual {norms[-1]:.3g} after {it}, "
+                                 f"{norms[-4]:.3g} three before)", last=u)
         raise SolveError(f"Newton did not converge in {limit} iterations (scaled residual "
                          f"{np.linalg.norm(G):.3g}, last correction {np.linalg.norm(du):.3g})", last=u)
 
