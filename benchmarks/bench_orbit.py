@@ -2,7 +2,7 @@
 (``ShootingOptions(monodromy="subspace")``), one after the other in this process: orbits, one-period
 runs, runs per orbit, simulated and wall time, v_n and the fold's leading multipliers, and the ratios.
 
-    python benchmarks/bench_orbit.py [--case truck] [--workers 1] [--modes full,subspace]
+    python benchmarks/bench_orbit.py [--case truck] [--workers 1] [--modes full,subspace] [--margin 2]
 
 Cases: ``truck``, the Cooperrider truck on the published model's RSGEO table smoothed over 0.1 mm,
 its flange-contact branch from a run at 65 m/s from 7.5 mm (the README's tuned seeds; measured
@@ -21,10 +21,10 @@ from railmbs.engine import assemble
 from railmbs.stability import OrbitOptions, ShootingOptions, nonlinear_critical_speed
 
 
-def truck(mode: str, workers: int):
+def truck(mode: str, workers: int, margin: int = 2):
     model = assemble(cr.truck(table="rsgeo", G=cr.DYTSI_G, smoothing=1e-4), 65.0)
     opt = OrbitOptions(seed_speeds=(65.0,), seed_amplitudes=(7.5e-3,), seed_time=6.0, v_min=45.0, v_max=66.0,
-                       max_points=48, shooting=ShootingOptions(workers=workers, monodromy=mode))
+                       max_points=48, shooting=ShootingOptions(workers=workers, monodromy=mode, subspace_margin=margin))
     return nonlinear_critical_speed(model, "orbit", v_start=65.0, orbit=opt)
 
 
@@ -36,11 +36,12 @@ def main(argv=None) -> None:
     ap.add_argument("--case", default="truck", choices=list(CASES))
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--modes", default="full,subspace")
+    ap.add_argument("--margin", type=int, default=2, help="subspace_margin of the subspace mode")
     a = ap.parse_args(argv)
     rows = []
     for mode in a.modes.split(","):
         t0 = time.perf_counter()
-        res = CASES[a.case](mode, a.workers)
+        res = CASES[a.case](mode, a.workers, a.margin)
         wall = time.perf_counter() - t0
         orbits = sum(len(b.points) for b in res.branches)
         runs = res.run.get("orbit_runs", 0)
