@@ -53,7 +53,7 @@ def main(argv=None) -> None:
               f"({runs / max(orbits, 1):.1f} per orbit), {res.run.get('simulated_s', 0.0):.0f} s simulated, "
               f"{wall:.0f} s wall; fold multipliers {mu}\n  {res.message}")
     base = rows[0]
-    for mode, orbits, runs, sim, wall, vn in rows[1:]:
+    for mode, _orbits, runs, _sim, wall, vn in rows[1:]:
         print(f"{mode} / {base[0]}: runs {runs / base[2]:.3f}, wall {wall / base[4]:.3f}, "
               f"v_n {vn - base[5]:+.4f} m/s")
 
