@@ -204,7 +204,7 @@ def critical(
     if not neutral >= 0:
         _fail(f"--neutral must be zero or positive (1/s), got {neutral}")
     if not orbit_step > 0:
-        _fail(f"--orbit-step must be positive (s; the shooting runs' integration step), got {orbit_step}")
+        _fail(f"--orbit-step must be positive (s), got {orbit_step} (the shooting runs' integration step)")
     if step is not None and step != "auto":
         try:
             step = float(step)

@@ -196,7 +196,8 @@ def test_an_output_path_that_is_a_file_or_cannot_be_made_is_one_line_before_comp
 
     spec = tmp_path / "s.toml"
     spec.write_text((Path(__file__).parent / "test_study.py").read_text().split('SPEC_TOML = """')[1].split('"""')[0]
-                    if command == "study" else UQ_SPEC)
+                    if command == "study" else (Path(__file__).parent / "test_uq.py").read_text().split(
+                        'SPEC = """')[1].split('"""')[0])
     afile = tmp_path / "afile"
     afile.write_text("")
     for out, says in ((afile, "is a file, not a directory"), (afile / "below", "cannot be written")):
@@ -206,21 +207,6 @@ def test_an_output_path_that_is_a_file_or_cannot_be_made_is_one_line_before_comp
     assert afile.read_text() == ""
 
 
-UQ_SPEC = """
-[uq]
-name = "w"
-method = "chaos"
-quantity = "v_linear"
-orders = [1]
-
-[model]
-target = "cooperrider:wickens_a_flanged"
-search = "linear"
-options = { v_min = 10.0, v_max = 80.0 }
-
-[uncertain]
-kpsi = { dist = "uniform", low = 0.8e6, high = 1.2e6, unit = "N m/rad" }
-"""
 
 
 @pytest.mark.parametrize("args, says", [
@@ -229,7 +215,7 @@ kpsi = { dist = "uniform", low = 0.8e6, high = 1.2e6, unit = "N m/rad" }
     (["bifurcation", "cooperrider:wheelset", "--png", "/nonexistent-dir/b.png"], "the directory /nonexistent-dir"),
     (["bifurcation", "cooperrider:wheelset", "--csv", "{tmp}"], "is a directory, not a file"),
     (["critical", "cooperrider:wheelset", "--disturbance", "0"], "disturbance must be a nonzero lateral"),
-    (["critical", "cooperrider:wheelset", "--orbit-step", "0"], "--orbit-step must be positive (s"),
+    (["critical", "cooperrider:wheelset", "--orbit-step", "0"], "--orbit-step must be positive (s), got 0.0"),
     (["critical", "cooperrider:wheelset", "--json", "/nonexistent-dir/r.json"], "the directory /nonexistent-dir"),
     (["critical", "cooperrider:wheelset", "--csv", "{tmp}"], "is a directory, not a file"),
     (["critical", "cooperrider:wheelset", "--diagram", "{tmp}"], "is a directory, not a file"),
