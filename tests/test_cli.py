@@ -244,24 +244,33 @@ def test_bifurcation_diagram_checks_its_speed_step():
 @pytest.mark.parametrize("address, says", [("tcp://127.0.0.1:1", "within 2 s"), ("notanaddress", "missing port")])
 def test_an_unreachable_scheduler_is_one_line_within_the_connect_timeout(tmp_path, address, says):
     """--scheduler tcp://127.0.0.1:1 waited 30 s, then printed a 172-line OSError; notanaddress a
-    ValueError traceback. Now one line, exit 2, within --connect-timeout, nothing computed."""
+    ValueError traceback. Now one line, exit 2, within --connect-timeout, nothing computed. (In a
+    subprocess: a failed dask Client can leave its event-loop runner unusable for later ones in the
+    same process; seen once in the full suite.)"""
+    import subprocess
+    import sys
     import time
     from pathlib import Path
 
     spec = tmp_path / "s.toml"
     spec.write_text((Path(__file__).parent / "test_study.py").read_text().split('SPEC_TOML = """')[1].split('"""')[0])
     t0 = time.perf_counter()
-    res = runner.invoke(app, ["study", str(spec), "--out", str(tmp_path / "o"), "--scheduler", address,
-                              "--connect-timeout", "2"])
-    assert res.exit_code == 2, res.output
-    assert time.perf_counter() - t0 < 20.0  # the timeout plus the import of dask, not dask's own 30 s
-    assert f"no dask scheduler at {address!r}" in res.output and says in res.output
-    assert "Traceback" not in res.output and len(res.output.strip().splitlines()) == 1
-    assert not list((tmp_path / "o" / "points").glob("*.json")) if (tmp_path / "o").exists() else True
+    res = subprocess.run([sys.executable, "-m", "railmbs", "study", str(spec), "--out", str(tmp_path / "o"),
+                          "--scheduler", address, "--connect-timeout", "2"], capture_output=True, text=True,
+                         timeout=120)
+    assert res.returncode == 2, res.stdout + res.stderr
+    assert time.perf_counter() - t0 < 30.0  # the timeout plus starting Python and dask, not dask's own 30 s
+    assert f"no dask scheduler at {address!r}" in res.stderr and says in res.stderr
+    assert "Traceback" not in res.stderr and len(res.stderr.strip().splitlines()) == 1
+    assert not list((tmp_path / "o").glob("points/*.json"))
 
 
 def test_open_executor_names_an_unreachable_scheduler():
-    from railmbs.parallel import SchedulerUnreachable, open_executor
+    import subprocess
+    import sys
 
-    with pytest.raises(SchedulerUnreachable, match=r"no dask scheduler at 'tcp://127.0.0.1:1' within 1 s"):
-        open_executor("dask", 1, "tcp://127.0.0.1:1", connect_timeout=1.0)
+    code = ("from railmbs.parallel import SchedulerUnreachable, open_executor\n"
+            "try:\n    open_executor('dask', 1, 'tcp://127.0.0.1:1', connect_timeout=1.0)\n"
+            "except SchedulerUnreachable as exc:\n    print('raised:', exc)\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert "raised: no dask scheduler at 'tcp://127.0.0.1:1' within 1 s" in res.stdout, res.stdout + res.stderr
