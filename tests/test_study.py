@@ -431,7 +431,7 @@ def _kill_a_busy_worker(client, deadline: float = 120.0) -> int:
         busy = [w for w, tasks in client.processing().items() if tasks]
         if busy:
             pid = client.run(os.getpid, workers=busy[:1])[busy[0]]
-            time.sleep(0.5)  # inside the point (about 1.5 s), not before it
+            time.sleep(0.2)  # inside the point (about 1.5 s here), well before its end
             os.kill(pid, signal.SIGKILL)
             return pid
         time.sleep(0.02)
