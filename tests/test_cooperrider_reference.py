@@ -76,6 +76,8 @@ def test_published_table_truck_linear_speed_within_10_percent(published_linear):
     lin = published_linear
     print(f"{lin.message}: {lin.v_linear / V_LINEAR_REF - 1:+.1%} against {V_LINEAR_REF} m/s")
     assert lin.v_linear == pytest.approx(V_LINEAR_REF, rel=0.10)
+    # the figure the README quotes, to its own accuracy (an eigenvalue crossing: smooth, no run decides it)
+    assert lin.v_linear == pytest.approx(110.22, abs=0.01)
 
 
 def _amplitude(tr, name, t0, t1):

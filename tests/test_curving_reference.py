@@ -44,7 +44,7 @@ def curve_linear(curve_truck):
 def test_curve_linear_speed_of_the_hunting_mode(curve_truck, curve_linear):
     """With the default neutral band (1e-5 1/s) the scan reports the slowly growing frame pitch mode
     (measured: 7.93 Hz at 1.4e-3 1/s at 25 m/s); passing over modes slower than 0.01 1/s it finds the
-    hunting Hopf point: measured 32.09 m/s at 3.47 Hz (-2.8 % against the published v_n)."""
+    hunting Hopf point: measured 32.08 m/s at 3.47 Hz (-2.8 % against the published v_n)."""
     strict = linear_critical_speed(curve_truck, 25.0, 30.0, n=2)
     print(strict.message)
     assert "unstable already at v_min" in strict.message and "7.9" in strict.message
@@ -52,6 +52,7 @@ def test_curve_linear_speed_of_the_hunting_mode(curve_truck, curve_linear):
     print(f"{lin.message}: {lin.v_linear / V_N_REF - 1:+.1%} against {V_N_REF} m/s")
     assert lin.status == "converged"
     assert lin.v_linear == pytest.approx(V_N_REF, rel=0.10)
+    assert lin.v_linear == pytest.approx(32.08, abs=0.01)  # the README's figure (32.0848), to its accuracy
     h = min((h for h in lin.hopf if h.direction > 0), key=lambda h: h.speed)
     assert 2.5 < h.frequency < 4.5  # the hunting mode (straight track: 4.71 Hz at 110 m/s)
 
@@ -71,7 +72,7 @@ def test_curve_nonlinear_speed_within_10_percent_on_a_supercritical_branch(curve
     """Continuation from 40 m/s (CURVE_OPTIONS).
     Measured: v_n = 33.38 m/s (+1.1 %); branch amplitudes 0.129 mm at 40 m/s, 0.108 at 38, 0.089 at 36,
     0.067 at 34: the squared amplitude falls linearly and reaches zero at 31.8 m/s, next to the Hopf
-    point (32.09 m/s), as a supercritical branch does. The continuation stops above the Hopf point
+    point (32.08 m/s), as a supercritical branch does. The continuation stops above the Hopf point
     because decays there are too slow to finish within the runs (counted and reported)."""
     opt, res = CURVE_OPTIONS, curve_continuation
     print(f"{res.message}; {res.run['simulated_s']:.0f} s simulated; {res.v_nonlinear / V_N_REF - 1:+.1%} against "
@@ -131,6 +132,7 @@ def test_curve_hopf_speed_at_1400_m(linear_1400, curve_linear):
     print(f"R = 1400 m: {lin.message}: {lin.v_linear / 38.0 - 1:+.1%} against 38 m/s")
     assert lin.status == "converged"
     assert lin.v_linear == pytest.approx(38.0, rel=0.10)
+    assert lin.v_linear == pytest.approx(38.86, abs=0.01)  # the README's figure, to its own accuracy
     assert lin.v_linear > curve_linear.v_linear + 3.0  # published: 5 m/s above R = 1800 m's (measured 6.8)
 
 
@@ -183,7 +185,7 @@ def test_route_with_straight_and_transition_gives_the_constant_curve_v_n(cooperr
 def test_primary_vertical_dampers_damp_the_frame_pitch_mode(cooperrider, curve_linear):
     """The published model added pitch dampers of unknown size. 2 kN s/m in each primary vertical
     damper is enough: the default neutral band then finds the hunting Hopf point (measured 32.06 m/s
-    against 32.09 without dampers and neutral = 0.01 1/s)."""
+    against 32.08 without dampers and neutral = 0.01 1/s)."""
     with pytest.raises(ValueError, match=r"primary_vertical_damping.*N s/m"):
         cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, primary_vertical_damping=-1.0)
     m = truck_in_curve(cooperrider, RADIUS, primary_vertical_damping=2e3)
