@@ -306,6 +306,9 @@ def test_rsgeo_truck_v_n_by_orbits_reproduces_the_published_speed(rsgeo_orbits):
         print(b.summary())
     assert res.status == "converged"
     assert res.v_nonlinear == pytest.approx(53.97, rel=0.10)
+    # the figure the README quotes, to its accuracy (a located fold, fold_tol 1e-3 m/s; measured 51.4489
+    # with the full matrix and with the dominant subspace, benchmarks/bench_orbit.py)
+    assert res.v_nonlinear == pytest.approx(51.449, abs=0.005)
     (br,) = [b for b in res.branches if any(f.kind == "fold" and abs(f.speed - res.v_nonlinear) < 1e-6
                                             for f in b.bifurcations)]
     (fold,) = [b for b in br.bifurcations if b.kind == "fold" and b.speed == pytest.approx(res.v_nonlinear, abs=1e-6)]
