@@ -469,7 +469,6 @@ def study(
         res = run_study(sp, target, executor=executor, workers=workers, scheduler=scheduler, progress=update,
                         retry_failed=retry_failed)
     except StoreBusy as exc:
-        bar.close()
         _fail(str(exc))
     finally:
         bar.close()
@@ -527,7 +526,6 @@ def uq_command(
         res = run_uq(sp, target, executor=executor, workers=workers, scheduler=scheduler, progress=update,
                      plots=plots)
     except StoreBusy as exc:
-        bar.close()
         _fail(str(exc))
     finally:
         bar.close()

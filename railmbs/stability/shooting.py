@@ -314,16 +314,12 @@ class OrbitProblem:
         z, T, V = self.unpack(u)
         zT, rec = self.propagate(z, T, V, steps, record=self.opt.record)
         h = self.opt.fd_step
-        dT = h * self.period_scale
-        dV = h * self.opt.speed_scale
         tasks = []
         for i in range(self.n):
             d = np.zeros(self.n)
             d[i] = h * self.scale[i]
             tasks += [(z + d, T, V), (z - d, T, V)]
-        # the period and speed columns by differences of the same discrete map (same number of steps:
-        # the step changes with T, and the discretisation error with it, so dP/dT is not exactly f)
-        tasks += [(z, T + dT, V), (z, T - dT, V), (z, T, V + dV), (z, T, V - dV)]
+        tasks += self._period_speed_tasks(z, T, V)
         if self.pool is not None:
             tasks.append((z, T, V))  # the base run on the workers too: every difference from one source
         ends = self.propagate_many(tasks, steps)
@@ -339,14 +335,7 @@ class OrbitProblem:
         # the largest column difference, relative to the matrix: a kink in one direction is not diluted
         kink = float(np.linalg.norm(Mf - Mb, axis=0).max() / max(np.linalg.norm(M, 2), 1e-300))
         f_end = self.vector_field(zT, V)
-        zTp, zTm, zVp, zVm = ends[2 * self.n:2 * self.n + 4]
-        PT = (zTp - zTm) / (2 * dT)
-        PV = (zVp - zVm) / (2 * dV)
-        J = np.empty((self.n, self.n + 1))
-        Ms = (M - np.eye(self.n)) * self.scale[None, :] / self.scale[:, None]  # d(scaled residual)/d(z/scale)
-        J[:, :-2] = Ms[:, self.keep]
-        J[:, -2] = PT * self.period_scale / self.scale
-        J[:, -1] = PV * self.opt.speed_scale / self.scale
+        J = self._residual_jacobian(M * self.scale[None, :] / self.scale[:, None], ends[2 * self.n:2 * self.n + 4])
         if self.opt.monodromy == "subspace":  # the start of the subspace iteration at the next orbit
             self.basis = _basis_from_matrix(M, f_end, self.scale, self.opt)
         return J, M, f_end, zT, kink, rec
@@ -379,22 +368,32 @@ class OrbitProblem:
 
         z, T, V = self.unpack(u)
         zT, rec = self.propagate(z, T, V, steps, record=self.opt.record)
-        h = self.opt.fd_step
-        dT = h * self.period_scale
-        dV = h * self.opt.speed_scale
-        zTp, zTm, zVp, zVm = self.propagate_many([(z, T + dT, V), (z, T - dT, V), (z, T, V + dV),
-                                                  (z, T, V - dV)], steps)
+        pv_ends = self.propagate_many(self._period_speed_tasks(z, T, V), steps)
         f_end = self.vector_field(zT, V)
-        fs = f_end / self.scale
-        sub = dominant_subspace(lambda X: self.monodromy_action(u, steps, X, zT), fs,
+        sub = dominant_subspace(lambda X: self.monodromy_action(u, steps, X, zT), f_end / self.scale,
                                 np.zeros((self.n, 0)) if start is None else start, rho=self.opt.rho,
                                 margin=self.opt.subspace_margin, tol=self.opt.subspace_tol)
+        return self._residual_jacobian(sub.monodromy(), pv_ends), sub, f_end, zT, rec
+
+    def _period_speed_tasks(self, z: np.ndarray, T: float, V: float) -> list[tuple]:
+        """The four runs of the period and speed columns: differences of the same discrete map (same
+        number of steps: the step changes with T, and the discretisation error with it, so dP/dT is
+        not exactly f)."""
+        dT = self.opt.fd_step * self.period_scale
+        dV = self.opt.fd_step * self.opt.speed_scale
+        return [(z, T + dT, V), (z, T - dT, V), (z, T, V + dV), (z, T, V - dV)]
+
+    def _residual_jacobian(self, Ms: np.ndarray, pv_ends: list) -> np.ndarray:
+        """Scaled Jacobian of the residual (n x (n + 1)) from the scaled monodromy matrix ``Ms``
+        (d(z_T/scale)/d(z/scale)) and the end states of :meth:`_period_speed_tasks`."""
+        zTp, zTm, zVp, zVm = pv_ends
+        dT = self.opt.fd_step * self.period_scale
+        dV = self.opt.fd_step * self.opt.speed_scale
         J = np.empty((self.n, self.n + 1))
-        Ms = sub.monodromy() - np.eye(self.n)
-        J[:, :-2] = Ms[:, self.keep]
+        J[:, :-2] = (Ms - np.eye(self.n))[:, self.keep]
         J[:, -2] = (zTp - zTm) / (2 * dT) * self.period_scale / self.scale
         J[:, -1] = (zVp - zVm) / (2 * dV) * self.opt.speed_scale / self.scale
-        return J, sub, f_end, zT, rec
+        return J
 
     # --- Newton -------------------------------------------------------------------------------
     def solve(self, u0: np.ndarray, J0: np.ndarray, c: np.ndarray, steps: int) -> tuple[np.ndarray, int, int]:
@@ -423,7 +422,8 @@ class OrbitProblem:
         u = (u0 if start is None else start).copy()
         J = J0.copy()
         G = self.residual(u, steps)
-        limit = self.opt.max_newton if self.opt.monodromy == "full" else max(self.opt.max_newton, self.opt.max_picard)
+        picard = self.opt.monodromy == "subspace"  # the Jacobian is exact only on the dominant subspace
+        limit = max(self.opt.max_newton, self.opt.max_picard) if picard else self.opt.max_newton
         norms = [float(np.linalg.norm(G))]
         for it in range(1, limit + 1):
             r = np.concatenate([G, [c @ (u - u0)]])
@@ -445,7 +445,7 @@ class OrbitProblem:
             norms.append(float(np.linalg.norm(G)))
             # Newton-Picard converges linearly (rate below rho on the complement): three iterations
             # that do not halve the residual mean it will not, so give up as full Newton would
-            if limit > self.opt.max_newton and it >= 6 and norms[-1] > 0.5 * norms[-4]:
+            if picard and it >= 6 and norms[-1] > 0.5 * norms[-4]:
                 raise SolveError(f"Newton-Picard iterations stalled (scaled residual {norms[-1]:.3g} after {it}, "
                                  f"{norms[-4]:.3g} three before)", last=u)
         raise SolveError(f"Newton did not converge in {limit} iterations (scaled residual "

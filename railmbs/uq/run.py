@@ -112,17 +112,14 @@ def _typed(head: dict) -> None:
 
 def _check_model(spec: UQSpec) -> None:
     """The target, its fixed and uncertain parameters and the track, checked before any evaluation."""
+    from ..study.spec import StudyError, VehicleCase, check_vehicle
     from ..track import parse_track
     from ..track.route import RouteError
-    from ..vehicle.loader import check_params, resolve_builder
-    from ..vehicle.specs import SpecError
 
-    try:
-        fn, name, _ = resolve_builder(spec.target)
-        check_params(fn, name, dict(spec.params))
-        check_params(fn, name, {p.name: 1.0 for p in spec.parameters})
-    except SpecError as exc:
-        raise UncertaintyError(f"[model] target {spec.target!r}: {exc}") from None
+    try:  # the uncertain parameters as a grid of one number each: they must be numeric builder keywords
+        check_vehicle(VehicleCase(spec.target, params=spec.params), tuple((p.name, (1.0,)) for p in spec.parameters))
+    except StudyError as exc:
+        raise UncertaintyError(f"[model] {exc}") from None
     try:
         parse_track(spec.track)
     except (RouteError, ValueError) as exc:
