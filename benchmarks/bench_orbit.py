@@ -1,12 +1,16 @@
-"""v_n by orbits with the full monodromy matrix (the baseline) and with the dominant subspace
-(``ShootingOptions(monodromy="subspace")``), one after the other in this process: orbits, one-period
-runs, runs per orbit, simulated and wall time, v_n and the fold's leading multipliers, and the ratios.
+"""v_n by orbits in several configurations, one after the other in this process, the first the
+baseline: orbits, one-period runs, runs per orbit, simulated and wall time, v_n and the fold's leading
+multipliers, and the ratios. A configuration is ``MODE/EVERY``: the monodromy (``full``, every column
+by differences, or ``subspace``, the dominant subspace) and ``OrbitOptions.multipliers_every`` (1:
+the multipliers at every orbit; 4: at every fourth and wherever they decide).
 
-    python benchmarks/bench_orbit.py [--case truck] [--workers 1] [--modes full,subspace] [--margin 2]
+    python benchmarks/bench_orbit.py [--case truck] [--workers 1] [--configs full/1,full/4] [--margin 2]
 
 Cases: ``truck``, the Cooperrider truck on the published model's RSGEO table smoothed over 0.1 mm,
 its flange-contact branch from a run at 65 m/s from 7.5 mm (the README's tuned seeds; measured
-before: 62 orbits, 4 882 runs, 10.5 min, fold 51.449 m/s on 2 workers).
+before: 62 orbits, 4 882 runs, 10.5 min, fold 51.449 m/s on 2 workers); ``flanged``, the flanged
+Wickens wheelset (test_orbits' closed-form case, fold = V_c 46.2706 m/s); ``wheelset``, the S1002
+wheelset (test_orbits' fixture: seeds at 60 and 50 m/s).
 """
 
 from __future__ import annotations
@@ -21,27 +25,44 @@ from railmbs.engine import assemble
 from railmbs.stability import OrbitOptions, ShootingOptions, nonlinear_critical_speed
 
 
-def truck(mode: str, workers: int, margin: int = 2):
+def truck(mode: str, every: int, workers: int, margin: int = 2):
     model = assemble(cr.truck(table="rsgeo", G=cr.DYTSI_G, smoothing=1e-4), 65.0)
     opt = OrbitOptions(seed_speeds=(65.0,), seed_amplitudes=(7.5e-3,), seed_time=6.0, v_min=45.0, v_max=66.0,
-                       max_points=48, shooting=ShootingOptions(workers=workers, monodromy=mode, subspace_margin=margin))
+                       max_points=48, multipliers_every=every,
+                       shooting=ShootingOptions(workers=workers, monodromy=mode, subspace_margin=margin))
     return nonlinear_critical_speed(model, "orbit", v_start=65.0, orbit=opt)
 
 
-CASES = {"truck": truck}
+def flanged(mode: str, every: int, workers: int, margin: int = 2):
+    model = assemble(cr.wickens_a_flanged(), 48.0)
+    opt = OrbitOptions(seed_speeds=(48.0,), seed_amplitudes=(12e-3,), v_min=45.0, v_max=49.0, multipliers_every=every,
+                       shooting=ShootingOptions(step=1e-4, workers=workers, monodromy=mode, subspace_margin=margin))
+    return nonlinear_critical_speed(model, "orbit", v_start=48.0, orbit=opt)
+
+
+def wheelset(mode: str, every: int, workers: int, margin: int = 2):
+    model = assemble(cr.wheelset(), 60.0)
+    opt = OrbitOptions(seed_speeds=(60.0, 50.0), seed_amplitudes=(4.5e-3,), seed_time=3.0, v_min=35.0, v_max=62.0,
+                       multipliers_every=every,
+                       shooting=ShootingOptions(workers=workers, monodromy=mode, subspace_margin=margin))
+    return nonlinear_critical_speed(model, "orbit", v_start=60.0, orbit=opt)
+
+
+CASES = {"truck": truck, "flanged": flanged, "wheelset": wheelset}
 
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--case", default="truck", choices=list(CASES))
     ap.add_argument("--workers", type=int, default=1)
-    ap.add_argument("--modes", default="full,subspace")
+    ap.add_argument("--configs", default="full/1,full/4", help="MODE/EVERY, comma-separated; the first is the baseline")
     ap.add_argument("--margin", type=int, default=2, help="subspace_margin of the subspace mode")
     a = ap.parse_args(argv)
     rows = []
-    for mode in a.modes.split(","):
+    for mode in a.configs.split(","):
+        kind, every = mode.split("/")
         t0 = time.perf_counter()
-        res = CASES[a.case](mode, a.workers, a.margin)
+        res = CASES[a.case](kind, int(every), a.workers, a.margin)
         wall = time.perf_counter() - t0
         orbits = sum(len(b.points) for b in res.branches)
         runs = res.run.get("orbit_runs", 0)

@@ -184,6 +184,10 @@ def critical(
     disturbance: float = typer.Option(4.5e-3, help="lateral disturbance of every body at the start of a run (m)"),
     hopf: bool = typer.Option(True, "--hopf/--no-hopf", help="orbit: also switch onto the periodic branch at the "
                               "Hopf point of the eigenvalue scan"),
+    orbit_search: str = typer.Option("explore", "--orbit-search", help="orbit: explore (branches from every seed, "
+                                     "both directions) or targeted (a continuation by runs first; the branch "
+                                     "through its lowest hunting state followed down through its fold; the "
+                                     "exploration when that finds none)"),
     param: list[str] = typer.Option([], "--param", help="builder parameter name=value (repeatable)"),
     json_out: Path | None = typer.Option(None, "--json", help="write the result as JSON"),
     csv: Path | None = typer.Option(None, help="write the runs as CSV"),
@@ -203,6 +207,8 @@ def critical(
         _fail(f"--method must be continuation, ramping, sweep or orbit, got {method!r}")
     if not neutral >= 0:
         _fail(f"--neutral must be zero or positive (1/s), got {neutral}")
+    if orbit_search not in ("explore", "targeted"):
+        _fail(f"--orbit-search must be explore or targeted, got {orbit_search!r}")
     if not orbit_step > 0:
         _fail(f"--orbit-step must be positive (s), got {orbit_step} (the shooting runs' integration step)")
     if step is not None and step != "auto":
@@ -236,7 +242,8 @@ def critical(
     bar, update = _progress_bar(method)
     try:
         lin, res = critical_speeds(model, method, v_max, opt, v_start=v_start, neutral=neutral, orbit_step=orbit_step,
-                                   hopf=hopf, seed_speeds=speeds, workers=workers, progress=update)
+                                   hopf=hopf, seed_speeds=speeds, workers=workers, progress=update,
+                                   orbit_search=orbit_search)
     except ValueError as exc:
         bar.close()
         _fail(str(exc))

@@ -44,3 +44,17 @@ def cooperrider():
     from railmbs.vehicle.loader import load_script
 
     return load_script(Path(__file__).parents[1] / "vehicles" / "cooperrider.py")
+
+
+def solved_orbit(model, V, amplitude, step, t_seed=4.0, **shooting):
+    """(shooting problem, periodic orbit) of ``model`` at ``V`` (m/s) from a ``t_seed`` (s) run from every
+    body displaced by ``amplitude`` (m), fixed step ``step`` (s); further ShootingOptions as keywords."""
+    from railmbs.stability import OrbitProblem, ShootingOptions, disturbed_everywhere
+    from railmbs.stability.orbit import seed_from_run, solve_at_speed
+
+    prob = OrbitProblem(model, options=ShootingOptions(step=step, **shooting))
+    seed = seed_from_run(prob, V, disturbed_everywhere(model, amplitude), t_seed, 1e-5)
+    assert not isinstance(seed, str), seed
+    z, T, _ = seed
+    prob.period_scale = T
+    return prob, solve_at_speed(prob, z, T, V)

@@ -24,6 +24,7 @@ from .. import __version__
 from ..engine import Model, choose_implicit_step
 from ..engine.stepsize import REFERENCE_STEP
 from .continuation import _continuation, _continuation_resumed
+from .fold_search import fold_search
 from .orbit import OrbitOptions, orbit_options_from, orbit_search
 from .ramping import RampRun, _ramping, extrapolate_ramp
 from .runs import (
@@ -93,7 +94,9 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
     obs = _observed(model, observe)
     res.run["observe"] = obs
     runner = _Runner(model, obs, opt, res, progress)
-    if opt.step == "auto" and method != "orbit":
+    # the orbit method's targeted search starts with a run-based continuation (its seeds)
+    seeded = method != "orbit" or (orbit or OrbitOptions()).search == "targeted"
+    if opt.step == "auto" and seeded:
         # the settling run starts where the search's first run does (on a curve: from the curving state at v_start)
         first = runner.steady(v_start).copy()
         first[model.index(f"{model.vehicle.wheelsets[0].name}.y")] += opt.disturbance
@@ -111,7 +114,10 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
         res.run["workers"] = {"executor": pool.executor.kind, "slots": pool.slots}
     runner.opt, runner.pool = opt, pool
     if "step_choice" in res.run and opt.step > REFERENCE_STEP:
-        runner.fallback_step = runner.verify_step = REFERENCE_STEP
+        runner.fallback_step = REFERENCE_STEP
+        # the bracket is checked at the reference step; seeds of orbits need no check (the shooting
+        # has its own step)
+        runner.verify_step = REFERENCE_STEP if method != "orbit" else None
     res.run["simulated_s"] = 0.0
     wall = time.perf_counter()
     methods = {"continuation": _continuation, "ramping": _ramping, "sweep": _sweep}
@@ -203,6 +209,34 @@ def _check_above_linear(res: CriticalSpeedResult) -> None:
                         f"max_extensions, or start from another state)")
 
 
+SEEDS = 3  # hunting states of the seeding continuation (the lowest speeds) the targeted search may try
+
+
+def _continuation_seeds(r: _Runner, v_start: float) -> list[tuple[float, np.ndarray]]:
+    """Run the continuation (the result's run records, kept in ``res.run["seeding_continuation"]``) and
+    return its hunting states at the SEEDS lowest speeds, lowest first. No bisection: the descent's
+    speed steps are the resolution (the orbits take over from its lowest hunting state)."""
+    full = r.opt
+    r.opt = replace(full, resolution=max(full.resolution, full.speed_step))
+    try:
+        _continuation(r, v_start)
+    except StepMismatch as why:  # not raised without verify_step; kept for safety
+        r.res.message = str(why)
+    finally:
+        r.opt = replace(r.opt, resolution=full.resolution)
+    res = r.res
+    res.run["seeding_continuation"] = {"v_n_m_s": float(res.v_nonlinear), "status": res.status,
+                                       "message": res.message, "speeds_m_s": list(res.speeds),
+                                       "amplitudes_m": list(res.amplitudes), "states": list(res.states),
+                                       "simulated_s": float(res.run.get("simulated_s", 0.0))}
+    res.speeds, res.amplitudes, res.states = [], [], []
+    res.status, res.message, res.v_nonlinear = "not_found", "", float("nan")
+    lowest: dict[float, np.ndarray] = {}
+    for v, x in r.hunting:  # the latest state at each speed
+        lowest[v] = x
+    return [(v, lowest[v]) for v in sorted(lowest)[:SEEDS]]
+
+
 def _orbit(r: _Runner, v_start: float, orbit: OrbitOptions | None) -> None:
     v_lin = r.res.v_linear if math.isfinite(r.res.v_linear) else None
     opt = orbit or orbit_options_from(r.opt, v_start, v_lin)
@@ -211,14 +245,37 @@ def _orbit(r: _Runner, v_start: float, orbit: OrbitOptions | None) -> None:
 
     def report(p):
         # as found; where the multipliers are unreliable the branch's stability is inferred later
-        label = ("stable" if p.stable else "unstable") + " orbit" if p.reliable else "orbit (multipliers unreliable)"
+        label = ("stable" if p.stable else "unstable") + " orbit" if p.reliable else \
+            f"orbit (multipliers {'not computed' if p.stability == 'not computed' else 'unreliable'})"
         r.res.speeds.append(float(p.speed))
         r.res.amplitudes.append(float(p.amplitude))
         r.res.states.append(label)
         if r.progress is not None:
             r.progress(p.speed, label, p.amplitude)
 
-    found = orbit_search(r.model, v_start, opt, r.observe, report)
+    found, seeds, before = None, [], ""
+    if opt.search == "targeted":
+        seeds = _continuation_seeds(r, v_start)
+        if seeds:
+            found = fold_search(r.model, seeds, opt, r.observe, report)
+            r.res.run["targeted"] = {"status": found.status, "message": found.message, "runs": found.runs,
+                                     "simulated_s": found.simulated_s}
+            before = f"targeted search from the continuation's hunting states at " \
+                     f"{', '.join(f'{v:.2f}' for v, _ in seeds)} m/s"
+        else:
+            before = "targeted search: the continuation found no hunting state to seed it"
+    if found is None or found.status != "converged":
+        first = found
+        found = orbit_search(r.model, v_start, opt, r.observe, report, seeds=seeds[:1])
+        if first is not None:
+            found.branches = first.branches + found.branches
+            found.runs += first.runs
+            found.simulated_s += first.simulated_s
+        if opt.search == "targeted":
+            found.message = (f"{before}: {first.status if first else 'no seeds'}"
+                             f"{' (' + first.message + ')' if first else ''}; so the exploration: {found.message}")
+    elif before:
+        found.message = f"{before}: {found.message}"
     r.res.branches = found.branches
     # the states as finally judged, branch by branch
     r.res.speeds = [float(p.speed) for b in found.branches for p in b.points]
@@ -233,7 +290,7 @@ def _orbit(r: _Runner, v_start: float, orbit: OrbitOptions | None) -> None:
         r.res.message += (f". The contact table is rough from row to row (slope changes by {rough:.0%} per row), "
                           f"which leaves the shooting without a usable derivative: smooth it "
                           f"(ContactTable.smoothed, e.g. --param smoothing=1e-4 for the Cooperrider vehicles)")
-    errors = [p.monodromy_error for b in found.branches for p in b.points]
+    errors = [p.monodromy_error for b in found.branches for p in b.points if p.stability != "not computed"]
     median_error = float(np.median(errors)) if errors else 0.0
     if found.status != "converged" and median_error > opt.shooting.monodromy_tol:
         r.res.message += (f". The orbits' monodromy matrices are inaccurate (median error {median_error:.2g} "

@@ -41,6 +41,7 @@ from .runs import CriticalSpeedOptions, disturbed_everywhere, start_disturbances
 from .shooting import OrbitPoint, OrbitProblem, ShootingOptions, SolveError, section_crossings
 
 FOLD_TANGENT = 1e-3  # |dV/ds| (scaled) one side of a fold must exceed
+SEARCHES = ("targeted", "explore")
 
 
 @dataclass(frozen=True)
@@ -58,7 +59,20 @@ class OrbitOptions:
     to switch onto the periodic branch (from the critical eigenvector, see :func:`seed_from_hopf`);
     hopf_amplitude: m, the observed coordinate's amplitude of that first orbit; max_switches: how
     many stability losses other than folds (branch points, period doublings, Neimark-Sacker points)
-    get a switching run (see :func:`orbit_search`).
+    get a switching run (see :func:`orbit_search`); multipliers_every: the monodromy matrix and the
+    multipliers at every so many orbits of a branch, and wherever they decide (the ends, at and next
+    to every turn in speed, and every orbit between two whose number of unstable multipliers differs;
+    :func:`complete_multipliers`); the orbits between are solved with the corrector's Broyden Jacobian
+    (1: every orbit in full, as before); search: how :func:`nonlinear_critical_speed` uses
+    the method: ``"targeted"`` (the default: a run-based continuation first, whose lowest hunting states
+    seed one branch followed towards lower speeds through its fold, see
+    :mod:`railmbs.stability.fold_search`; where that gives no located fold, the exploration follows) or
+    ``"explore"`` (the default; :func:`orbit_search`: every seed above, both directions); past_fold: m/s, the targeted
+    search stops once the branch has turned and risen this far above the lowest speed it reached (so that
+    a pair of folds close together is not taken for the last one); confirm_dv: m/s, and confirm_time: s,
+    the run from the stable orbit next to the fold at the fold's speed minus confirm_dv that must die out
+    (below the fold no orbit of this branch exists; the run shows the motion does not settle on another
+    one nearby).
     """
 
     shooting: ShootingOptions = field(default_factory=ShootingOptions)
@@ -78,6 +92,11 @@ class OrbitOptions:
     hopf_speeds: tuple[float, ...] = ()
     hopf_amplitude: float = 1e-4
     max_switches: int = 4
+    search: str = "explore"
+    multipliers_every: int = 4
+    past_fold: float = 1.0
+    confirm_dv: float = 0.5
+    confirm_time: float = 20.0
 
     def __post_init__(self) -> None:
         if not 0 < self.ds_min <= self.ds <= self.ds_max:
@@ -92,6 +111,13 @@ class OrbitOptions:
             raise ValueError("min_amplitude (m) and fold_tol (m/s) must be positive")
         if self.max_switches < 0:
             raise ValueError(f"max_switches must be >= 0, got {self.max_switches}")
+        if not (isinstance(self.multipliers_every, int) and self.multipliers_every >= 1):
+            raise ValueError(f"multipliers_every must be a whole number >= 1 (orbits), got {self.multipliers_every!r}")
+        if self.search not in SEARCHES:
+            raise ValueError(f"search must be one of {SEARCHES}, got {self.search!r}")
+        for name, unit in (("past_fold", "m/s"), ("confirm_dv", "m/s"), ("confirm_time", "s")):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be positive ({unit}), got {getattr(self, name)}")
         if any(v <= 0 for v in self.hopf_speeds) or not self.hopf_amplitude > 0:
             raise ValueError(f"hopf_speeds (m/s) and hopf_amplitude (m) must be positive, got {self.hopf_speeds}, "
                              f"{self.hopf_amplitude}")
@@ -252,16 +278,28 @@ def seed_from_hopf(prob: OrbitProblem, V_H: float, amplitude: float) -> OrbitPoi
 
 
 # --- continuation -----------------------------------------------------------------------------------
-def _step(prob: OrbitProblem, p: OrbitPoint, tau: np.ndarray, step: float):
+def _step(prob: OrbitProblem, p: OrbitPoint, tau: np.ndarray, step: float, lean: bool = False):
     """One predictor-corrector step of arclength ``step`` from orbit p along ``tau``: (orbit, secant,
-    Newton iterations); raises SolveError."""
+    Newton iterations); raises SolveError. ``lean``: the orbit without its monodromy matrix
+    (:meth:`~railmbs.stability.shooting.OrbitProblem.evaluate_lean`)."""
     N = p.steps  # the branch keeps its seed's step count
     u, it = prob.correct(p.u + step * tau, p.jacobian, tau, N)
     secant = u - p.u
     if secant @ tau < 0.5 * step or np.linalg.norm(secant) > 2.0 * step:
         raise SolveError("the corrector left the predicted neighbourhood (another branch?)")
+    if lean:
+        return prob.evaluate_lean(u, N, it, prob.last_jacobian, tangent_hint=tau), secant, it
     basis = p.subspace.basis if p.subspace is not None else None  # carried along the branch
     return prob.evaluate(u, N, it, tangent_hint=tau, basis=basis), secant, it
+
+
+def evaluated(prob: OrbitProblem, p: OrbitPoint) -> OrbitPoint:
+    """``p`` with its monodromy matrix and multipliers (``p`` itself when it has them)."""
+    if p.stability != "not computed":
+        return p
+    q = prob.evaluate(p.u, p.steps, p.newton, tangent_hint=p.tangent)
+    q.note = p.note
+    return q
 
 
 def _retraced(pts: list) -> OrbitPoint | None:
@@ -273,7 +311,7 @@ def _retraced(pts: list) -> OrbitPoint | None:
     None when the last orbit is new."""
     q = pts[-1]
     if not q.multipliers.size:
-        return None
+        return _retraced_lean(pts)
     for a, b in zip(pts[:-4], pts[1:-3], strict=True):
         lo, hi = sorted((a.speed, b.speed))
         if not (lo - 1e-9 <= q.speed <= hi + 1e-9) or a.stable != q.stable or b.stable != q.stable:
@@ -287,6 +325,22 @@ def _retraced(pts: list) -> OrbitPoint | None:
                                                            (abs(a.multipliers[0]), abs(b.multipliers[0]))))
         if abs(amp - q.amplitude) < 1e-3 * q.amplitude and abs(sec - q.section_value) < 1e-3 * q.amplitude and \
                 abs(per - q.period) < 5e-4 * q.period and abs(mu - abs(q.multipliers[0])) < 5e-3:
+            return a if w < 0.5 else b
+    return None
+
+
+def _retraced_lean(pts: list) -> OrbitPoint | None:
+    """:func:`_retraced` for a last orbit without multipliers (a lean orbit): it repeats the path when its
+    unknowns lie on the chord between two earlier orbits (not its three predecessors), within 5 % of the
+    chord's length (the two sides of a fold are apart by twice the arclength from it)."""
+    q = pts[-1]
+    for a, b in zip(pts[:-4], pts[1:-3], strict=True):
+        d = b.u - a.u
+        length = float(np.linalg.norm(d))
+        if length == 0.0:
+            continue
+        w = float((q.u - a.u) @ d) / length ** 2
+        if -0.05 <= w <= 1.05 and np.linalg.norm(q.u - a.u - w * d) < 0.05 * length:
             return a if w < 0.5 else b
     return None
 
@@ -319,25 +373,37 @@ def _bridge(prob: OrbitProblem, p: OrbitPoint, tau: np.ndarray, opt: OrbitOption
     return None
 
 
-def _follow(prob: OrbitProblem, p0: OrbitPoint, direction: float, opt: OrbitOptions, progress=None):
+def follow_branch(prob: OrbitProblem, p0: OrbitPoint, direction: float, opt: OrbitOptions, progress=None,
+                  past_fold: float | None = None, every: int = 1):
     """Continue from orbit p0 towards decreasing (``direction`` -1) or increasing speed first.
     Predictor: the tangent at p0, then the secant of the last two orbits (it needs no accurate
     monodromy matrix); corrector on the hyperplane normal to it. Where the corrector fails even at
     the smallest step (the flow map is not smooth there: an orbit grazing a contact jump or a
     flange), larger steps (``STEP_OVER`` times the last good one) try to reach the smooth part beyond;
     the orbit found there carries a note, and the gap becomes a ``non-smooth`` bifurcation of the
-    branch. Returns (points after p0, stop reason, status)."""
+    branch. With ``past_fold`` (m/s; towards decreasing speed only) the direction stops once the branch
+    has turned at a lowest speed and risen this far above it, at least two orbits after it. ``every``:
+    the monodromy matrix at every ``every``-th orbit only, the others lean (the corrector's Broyden
+    Jacobian is carried instead; where the corrector fails from a lean orbit, that orbit is evaluated in
+    full and the step tried again).
+    Returns (points after p0, stop reason, status)."""
     tau = p0.tangent if p0.tangent[-1] * direction > 0 else -p0.tangent
     pts, p, ds, good = [], p0, opt.ds, opt.ds
     short = 0  # consecutive steps at the smallest step sizes
     v_min, v_max = opt.v_min, opt.v_max
     eq = prob.reduce(prob.template)[prob.j]  # the observed coordinate in the stationary state
     while len(pts) < opt.max_points:
+        lean = every > 1 and (len(pts) + 1) % every != 0
         cap = opt.max_dv / (abs(tau[-1]) * prob.opt.speed_scale) if abs(tau[-1]) > 1e-12 else np.inf
         note = ""
         try:
-            q, secant, it = _step(prob, p, tau, min(ds, cap))
+            q, secant, it = _step(prob, p, tau, min(ds, cap), lean)
         except SolveError as exc:
+            if p.stability == "not computed" and exc.status not in ("derailed", "failed"):
+                p = evaluated(prob, p)  # a fresh Jacobian first, then the same step again
+                if pts:
+                    pts[-1] = p
+                continue
             if exc.status in ("derailed", "failed") and ds <= 2 * opt.ds_min:
                 return pts, f"a run ended {exc.status} near {p.speed:.2f} m/s: {exc}", exc.status
             ds *= 0.5
@@ -346,7 +412,7 @@ def _follow(prob: OrbitProblem, p0: OrbitPoint, direction: float, opt: OrbitOpti
             q = None
             for mult in STEP_OVER:
                 try:
-                    q, secant, it = _step(prob, p, tau, mult * good)
+                    q, secant, it = _step(prob, p, tau, mult * good, lean)
                     note = (f"stepped over a non-smooth point after {p.speed:.3f} m/s (the corrector failed at the "
                             f"smallest step: {exc})")
                     break
@@ -374,7 +440,11 @@ def _follow(prob: OrbitProblem, p0: OrbitPoint, direction: float, opt: OrbitOpti
                          f"{STALL} x ds_min, a non-smooth point the corrector cannot pass"), "failed"
         # corrector iterations of an easy and of a hard step (Newton-Picard converges linearly on the
         # complement of the subspace: measured 12-16 iterations where full Newton takes 7)
-        easy, hard = (5, 8) if prob.opt.monodromy == "full" else (12, 20)
+        # (the targeted search's lean orbits cost a run per iteration and one more: larger steps pay for more
+        # iterations; not in the exploration, where larger steps moved the lateral truck's Hopf end from
+        # 78.85 to 79.04 m/s)
+        lean_target = past_fold is not None and every > 1
+        easy, hard = (8, 14) if lean_target else (5, 8) if prob.opt.monodromy == "full" else (12, 20)
         ds = min(ds * 1.5, opt.ds_max) if it <= easy else ds * 0.7 if it >= hard else ds
         back = _retraced(pts)
         if back is not None:
@@ -386,6 +456,12 @@ def _follow(prob: OrbitProblem, p0: OrbitPoint, direction: float, opt: OrbitOpti
             # shrunk to, or passed through, the stationary solution (the section value changed sign)
             return pts, (f"reached the stationary solution (amplitude {q.amplitude * 1e3:.3f} mm) at "
                          f"{q.speed:.2f} m/s: a Hopf point"), "converged"
+        if past_fold is not None:
+            k_low = int(np.argmin([p.speed for p in pts]))
+            if q.speed >= min(pts[k_low].speed, p0.speed) + past_fold and k_low <= len(pts) - 3 and \
+                    pts[k_low].speed < p0.speed:
+                return pts, (f"turned at {pts[k_low].speed:.3f} m/s and rose {q.speed - pts[k_low].speed:.2f} m/s "
+                             f"above it (the targeted search stops {past_fold:g} m/s past the fold)"), "converged"
         if v_min is not None and q.speed < v_min:
             return pts, f"left the speed range below v_min = {v_min} m/s", "converged"
         if v_max is not None and q.speed > v_max:
@@ -398,23 +474,64 @@ def continue_branch(prob: OrbitProblem, p0: OrbitPoint, opt: OrbitOptions, name:
     """The whole branch through orbit p0: followed towards decreasing speed, then increasing; its
     folds and other bifurcations located, the stability of orbits with unreliable multipliers
     inferred (``seed_stable``: p0 is an attractor of a run)."""
-    down, why_down, st_down = _follow(prob, p0, -1.0, opt, progress)
-    up, why_up, st_up = _follow(prob, p0, +1.0, opt, progress)
+    every = opt.multipliers_every
+    down, why_down, st_down = follow_branch(prob, p0, -1.0, opt, progress, every=every)
+    up, why_up, st_up = follow_branch(prob, p0, +1.0, opt, progress, every=every)
     pts = list(reversed(down)) + [p0] + up
-    br = Branch(name, seed, pts, ends=(why_down, why_up))
-    bad = [s for s in (st_down, st_up) if s != "converged"]
+    complete_multipliers(prob, pts)
+    return analyse_branch(prob, Branch(name, seed, pts, ends=(why_down, why_up)), len(down), (st_down, st_up), opt,
+                          seed_stable)
+
+
+def _unstable_count(prob: OrbitProblem, p: OrbitPoint) -> int:
+    return int(np.sum(p.floquet_exponents > prob.opt.neutral))
+
+
+def complete_multipliers(prob: OrbitProblem, pts: list) -> None:
+    """Multipliers (:func:`evaluated`) wherever they decide on a branch followed with lean orbits: its
+    two ends, the orbits at and next to every turn in speed (the two sides of a fold), and, until none is
+    left, the middle orbit between two evaluated ones whose numbers of unstable multipliers differ (a
+    bisection, so that a period doubling, Neimark-Sacker or branch point ends between two adjacent
+    evaluated orbits, as when every orbit is evaluated). Two crossings between the same pair of
+    evaluated orbits are missed."""
+    if not pts:
+        return
+    want = {0, len(pts) - 1}
+    for k in range(1, len(pts) - 1):
+        if _turns(pts, k, prob.opt.speed_scale):
+            want |= {k - 1, k, k + 1}
+    for i in sorted(want):
+        pts[i] = evaluated(prob, pts[i])
+    changed = True
+    while changed:
+        changed = False
+        done = [i for i, p in enumerate(pts) if p.stability != "not computed"]
+        for a, b in zip(done, done[1:], strict=False):
+            if b - a > 1 and _unstable_count(prob, pts[a]) != _unstable_count(prob, pts[b]):
+                m = (a + b) // 2  # bisection: the crossing ends between two adjacent evaluated orbits
+                pts[m] = evaluated(prob, pts[m])
+                changed = True
+
+
+def analyse_branch(prob: OrbitProblem, br: Branch, n_down: int, statuses: tuple, opt: OrbitOptions,
+                   seed_stable: bool = True) -> Branch:
+    """Status, message, non-smooth gaps, folds and other bifurcations of a followed branch whose seed is
+    its orbit ``n_down``; stability inferred where the multipliers are unreliable."""
+    pts = br.points
+    why_down, why_up = br.ends
+    bad = [s for s in statuses if s != "converged"]
     br.status = bad[0] if bad else "converged"
     br.message = f"low end: {why_down}; high end: {why_up}"
     for i, q in enumerate(pts):
         if q.note:  # the gap lies between q and its neighbour towards p0
-            i0 = i if i < len(down) else i - 1
+            i0 = i if i < n_down else i - 1
             a_, b_ = pts[i0], pts[i0 + 1]
             br.bifurcations.append(Bifurcation("non-smooth", 0.5 * (a_.speed + b_.speed), 0.5 * (a_.period + b_.period),
                                                0.5 * (a_.amplitude + b_.amplitude), np.array([]), i0,
                                                "skipped: " + q.note, False))
     _neutral_at_hopf(br, opt)
     locate_bifurcations(prob, br, opt)
-    infer_stability(br, len(down), seed_stable)
+    infer_stability(br, n_down, seed_stable)
     return br
 
 
@@ -433,6 +550,8 @@ def _neutral_at_hopf(br: Branch, opt: OrbitOptions) -> None:
         order = list(order)
         for b in order[:-1]:
             p = pts[b]
+            if p.stability == "not computed":
+                continue
             if p.amplitude < 10 * opt.min_amplitude and p.multipliers.size and \
                     abs(abs(p.multipliers[0]) - 1) < HOPF_NEUTRAL:
                 continue

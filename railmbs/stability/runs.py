@@ -299,6 +299,7 @@ class _Runner:
         # (None: no check; see _bisect)
         self.verify_step: float | None = None
         self.starts: dict[float, np.ndarray] = {}  # the start state of the latest run at each speed (m/s)
+        self.hunting: list[tuple[float, np.ndarray]] = []  # (speed m/s, final state) of every hunting run
         self._steady: dict[float, np.ndarray] = {}  # the steady curving state at each speed (m/s), see steady()
 
     def steady(self, v: float) -> np.ndarray:
@@ -377,6 +378,8 @@ class _Runner:
             if fell_back and self.fallback_step:
                 self.fall_back(v)
             self._record(v, amp, label, st)
+            if st == "hunting":
+                self.hunting.append((float(v), np.asarray(x)))
             out.append((st, amp, x))
         return out
 
@@ -416,6 +419,8 @@ class _Runner:
         if st == "hunting" and self.opt.t_sustain > elapsed:
             st, amp, x, tr = self._sustained(v, x, amp, self.opt.t_sustain - elapsed)
         self._record(v, amp, st + (f" ({tag})" if tag else ""), st)
+        if st == "hunting":
+            self.hunting.append((float(v), np.asarray(x)))
         return st, amp, x, tr
 
     def _sustained(self, v: float, x: np.ndarray, amp: float, t: float):

@@ -58,11 +58,13 @@ def critical_speeds(model: Model, method: str = "continuation", v_max: float = 1
                     neutral: float = 1e-5, orbit_step: float = 2.5e-4, hopf: bool = True, seed_speeds: tuple = (),
                     workers: int = 1, progress=None,
                     y_over_q_limit: float | None = NADAL_LIMIT, executor="local",
-                    scheduler: str | None = None) -> tuple[LinearStabilityResult, CriticalSpeedResult]:
+                    scheduler: str | None = None, orbit_search: str = "explore"
+                    ) -> tuple[LinearStabilityResult, CriticalSpeedResult]:
     """Linear critical speed by eigenvalues on [``options.v_min``, ``v_max``] (m/s; a speed every 5 m/s, at least
     10), then v_n by ``method`` from ``v_start`` (m/s; default 1.05 times the linear critical speed, at most
     ``v_max``; the rule is :func:`start_speed`). ``neutral`` (1/s): see :func:`linear_critical_speed`;
-    ``orbit_step`` (s), ``hopf`` (switch onto the branch at the Hopf point), ``seed_speeds`` (m/s): the orbit
+    ``orbit_step`` (s), ``hopf`` (switch onto the branch at the Hopf point), ``seed_speeds`` (m/s),
+    ``orbit_search`` (``"explore"`` or ``"targeted"``, :class:`~railmbs.stability.orbit.OrbitOptions`): the orbit
     method's options. ``workers`` (processes; ``executor``, ``scheduler`` as in
     :func:`railmbs.parallel.open_executor`): runs of the search done at once (the orbit method's monodromy
     columns; the other methods' sweep start states and bisection candidates; see
@@ -87,7 +89,8 @@ def critical_speeds(model: Model, method: str = "continuation", v_max: float = 1
     orbit_opt = None
     if method == "orbit":
         orbit_opt = replace(orbit_options_from(opt, v_start, v_lin if hopf and math.isfinite(v_lin) else None, v_max),
-                            shooting=ShootingOptions(step=orbit_step, workers=workers), seed_speeds=tuple(seed_speeds))
+                            shooting=ShootingOptions(step=orbit_step, workers=workers), seed_speeds=tuple(seed_speeds),
+                            search=orbit_search)
     res = nonlinear_critical_speed(model, method, v_start=v_start, v_linear=v_lin, options=opt, progress=progress,
                                    orbit=orbit_opt, workers=workers, executor=executor, scheduler=scheduler)
     res.message += note

@@ -224,6 +224,7 @@ class OrbitProblem:
         self.runs = 0
         self.simulated = 0.0
         self.basis = None  # the last dominant subspace (scaled), carried from orbit to orbit
+        self.last_jacobian = None  # the Broyden-updated Jacobian of the last converged correct()
         self.pool = None
         if self.opt.workers > 1:
             from ..engine.pool import FlowPool
@@ -439,6 +440,7 @@ class OrbitProblem:
             J += np.outer(G_new - G - J @ du, du) / (du @ du)
             u, G = u_new, G_new
             if np.linalg.norm(du) < self.opt.tol and np.linalg.norm(G) < 10 * self.opt.tol:
+                self.last_jacobian = J  # the Broyden-updated Jacobian at the solution (see evaluate_lean)
                 return u, it
             if np.linalg.norm(G) > 1e3:
                 raise SolveError(f"Newton diverged (scaled residual {np.linalg.norm(G):.3g})")
@@ -480,6 +482,19 @@ class OrbitProblem:
         reliable = kink < self.opt.kink_tol and err < self.opt.monodromy_tol
         return OrbitPoint(V, T, amp, self.state(z), mu, trivial, kink, stable, reliable, float(z[self.j]), tangent,
                           newton, monodromy_error=err, steps=steps, u=u.copy(), jacobian=J)
+
+    def evaluate_lean(self, u: np.ndarray, steps: int, newton: int, J: np.ndarray,
+                      tangent_hint: np.ndarray | None = None) -> OrbitPoint:
+        """The orbit at converged unknowns ``u`` without its monodromy matrix (one run for the
+        amplitude): ``J`` is the corrector's Broyden-updated Jacobian, kept for the next step and for the
+        tangent. No multipliers: ``reliable`` False, ``stability`` ``"not computed"`` (the caller
+        evaluates the orbits that decide, e.g. next to folds, with :meth:`evaluate`)."""
+        z, T, V = self.unpack(u)
+        _, rec = self.propagate(z, T, V, steps, record=self.opt.record)
+        amp = half_range(rec.q[:, self.model.index(self.observe)])
+        return OrbitPoint(V, T, amp, self.state(z), np.array([]), complex(np.nan), float("nan"), False, False,
+                          float(z[self.j]), null_vector(J, tangent_hint), newton, monodromy_error=float("nan"),
+                          stability="not computed", steps=steps, u=u.copy(), jacobian=J.copy())
 
     def _evaluate_subspace(self, u, steps, newton, tangent_hint, monodromy_steps, basis) -> OrbitPoint:
         start = basis if basis is not None else self.basis
