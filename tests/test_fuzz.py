@@ -4,6 +4,7 @@ specs give either a valid object or the parser's own one-line error, never anoth
 from __future__ import annotations
 
 import math
+import os
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -15,7 +16,10 @@ from railmbs.track import parse_track
 from railmbs.track.route import RouteError
 from railmbs.uq import UncertaintyError, uq_from_dict
 
-SETTINGS = settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# derandomize: the same examples on every run and machine, so CI cannot fail on a new draw (a search
+# with fresh draws: HYPOTHESIS_RANDOM=1 python -m pytest tests/test_fuzz.py)
+SETTINGS = settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow],
+                    derandomize=not os.environ.get("HYPOTHESIS_RANDOM"))
 
 numbers = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**6, 10**6),
                     st.sampled_from([0.0, -1.0, 1e-9, 0.0015, 0.15, 600.0, 1e5]))

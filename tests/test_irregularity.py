@@ -80,6 +80,8 @@ def test_sampler_values_derivatives_fade_in_and_period():
     (lambda: from_psd(lateral=fra_spectrum(5, "lateral"), length=200.0), "at least twice wavelength_max"),
     (lambda: fra_spectrum(7, "lateral"), "FRA track class must be 1-6"),
     (lambda: erri_spectrum("medium", "lateral"), "'low' or 'high'"),
+    # found by the fuzz test: numpy's 'expected non-negative integer' from deep inside the sampling
+    (lambda: from_psd(lateral=fra_spectrum(5, "lateral"), seed=-1), r"seed must be a whole number >= 0"),
 ])
 def test_bad_irregularity_input_is_named(call, match):
     with pytest.raises(IrregularityError, match=match):

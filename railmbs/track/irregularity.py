@@ -240,6 +240,8 @@ def from_psd(lateral: Callable | None = None, vertical: Callable | None = None, 
     _positive("length", length, "m")
     _positive("ds", ds, "m")
     _positive("wavelength_min", wavelength_min, "m")
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise IrregularityError(f"seed must be a whole number >= 0 (the random generator's seed), got {seed!r}")
     if not wavelength_max > wavelength_min:
         raise IrregularityError(f"wavelength_max = {wavelength_max} m must exceed wavelength_min = {wavelength_min} m")
     if wavelength_min < 4 * ds:
