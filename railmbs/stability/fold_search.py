@@ -11,10 +11,10 @@ whose stable part ends at v_n. So the targeted search
 3. follows that branch towards lower speeds only, through its fold, until it has turned and risen
    ``past_fold`` m/s above the lowest speed (a pair of folds close together is passed, not taken for
    the last one), without the monodromy matrix at every orbit (the corrector's Broyden Jacobian is
-   carried along; a failed step first refreshes it): the multipliers are computed at the seed, at
-   and next to every turn, at the located folds and at the last orbit, which decide the stability on
-   either side of a fold; in between the stability is inferred (changing at folds), so a period
-   doubling or Neimark-Sacker point between the seed and the fold is not located;
+   carried along; a failed step first refreshes it): the multipliers are computed where they decide
+   (:func:`~railmbs.stability.orbit.complete_multipliers`: the ends, at and next to every turn, and by
+   bisection next to every change of stability, so period doublings are still located), and at the
+   located folds; elsewhere the stability is inferred;
 4. locates the folds on it;
 5. reads v_n off it as the exploration does (:func:`~railmbs.stability.orbit.lowest_stable`), and
    confirms it: a run ``confirm_time`` s long at the fold's speed minus ``confirm_dv`` from the stable
@@ -38,6 +38,7 @@ from .orbit import (
     OrbitOptions,
     OrbitSearch,
     analyse_branch,
+    branch_listing,
     complete_multipliers,
     follow_branch,
     lowest_stable,
@@ -100,15 +101,11 @@ def _fold_search(prob: OrbitProblem, seeds: list, opt: OrbitOptions, progress) -
         best = lowest_stable([br])
         if best[2]:
             break
-    runs, sim = prob.runs, prob.simulated
     if not branches:
         return OrbitSearch([], float("nan"), "not_found", "no seed gave a periodic orbit: " + "; ".join(log), log,
-                           runs, sim)
+                           prob.runs, prob.simulated)
     v, what, ok = lowest_stable(branches)
-    listing = "; ".join(f"{br.name} ({br.seed}): {len(br.points)} orbits, {br.speeds.min():.2f}-"
-                        f"{br.speeds.max():.2f} m/s, folds at "
-                        f"{', '.join(f'{f.speed:.3f}' for f in br.folds()) or 'none'} m/s ({br.ends[0]})"
-                        for br in branches)
+    listing = branch_listing(branches, low_end=True)
     if not np.isfinite(v):
         return OrbitSearch(branches, float("nan"), "not_found", f"{what}. Branches: {listing}", log, prob.runs,
                            prob.simulated)

@@ -785,6 +785,15 @@ def lowest_stable(branches: list, speed_tol: float = 0.01) -> tuple[float, str, 
     return best
 
 
+def branch_listing(branches: list, low_end: bool = False) -> str:
+    """One line per branch for result messages: seed, orbits, speed range, folds (m/s); ``low_end``: also
+    why its low end stopped."""
+    return "; ".join(f"{br.name} ({br.seed}): {len(br.points)} orbits, {br.speeds.min():.2f}-"
+                     f"{br.speeds.max():.2f} m/s, folds at "
+                     f"{', '.join(f'{f.speed:.3f}' for f in br.folds()) or 'none'} m/s"
+                     + (f" ({br.ends[0]})" if low_end else "") for br in branches)
+
+
 def orbit_search(model: Model, v_start: float, options: OrbitOptions | None = None, observe: str | None = None,
                  progress=None, seeds: list | None = None) -> OrbitSearch:
     """Seed, follow and analyse the periodic branches of ``model``; v_n is the lowest speed of a stable
@@ -899,9 +908,7 @@ def _orbit_search(model: Model, v_start: float, options: OrbitOptions | None, ob
         return OrbitSearch([], float("nan"), "not_found", "no periodic orbit found: " + "; ".join(log), log, runs,
                            sim)
     v, what, ok = lowest_stable(branches)
-    listing = "; ".join(f"{br.name} ({br.seed}): {len(br.points)} orbits, {br.speeds.min():.2f}-"
-                        f"{br.speeds.max():.2f} m/s, folds at "
-                        f"{', '.join(f'{f.speed:.3f}' for f in br.folds()) or 'none'} m/s" for br in branches)
+    listing = branch_listing(branches)
     if not np.isfinite(v):
         return OrbitSearch(branches, float("nan"), "not_found", f"{what}. Branches: {listing}", log, runs, sim)
     status = "converged" if ok else "unreliable"
