@@ -196,7 +196,8 @@ def truck(law: str = "she", G: float = DYTSI_G, nu: float = NU, mu: float = MU, 
           primary_vertical_damping: float = D4, smoothing: float = 0.0, penetration: str = "hertz",
           contact_damping: float = CONTACT_DAMPING, fade: float = FADE, gyroscopic: str = "physical",
           flange_back_spacing: float = FLANGE_BACK, primary_lateral_stiffness: float = K1,
-          primary_longitudinal_stiffness: float = K2, yaw_damping: float = D6) -> VehicleSpec:
+          primary_longitudinal_stiffness: float = K2, yaw_damping: float = D6,
+          interpolation: str = "pchip") -> VehicleSpec:
     """The Cooperrider truck alone under a car body held fixed (sheet §5); frame centre at x = 0.
 
     Defaults: the published model (the RSGEO table, single-point contact, and the code's
@@ -225,12 +226,14 @@ def truck(law: str = "she", G: float = DYTSI_G, nu: float = NU, mu: float = MU, 
     ``primary_lateral_stiffness`` (N/m, each of the 4 primary lateral springs, sheet K1),
     ``primary_longitudinal_stiffness`` (N/m, each of the 4 primary longitudinal springs, K2) and
     ``yaw_damping`` (N s/m, each of the 2 secondary longitudinal dampers that act as yaw dampers, D6):
-    the suspension parameters of the UQ studies."""
+    the suspension parameters of the UQ studies. ``interpolation``: between the table's rows,
+    ``"pchip"`` (C1, the default) or ``"spline"`` (C2 between the columns' jumps;
+    :class:`~railmbs.vehicle.TableContact`)."""
     frame, wheelsets, elements = _truck_elements("truck", 0.0, "ground", primary_vertical_damping, gyroscopic,
                                                  (primary_lateral_stiffness, primary_longitudinal_stiffness,
                                                   yaw_damping))
     contact = TableContact(_table(table, table_dy, nu, smoothing, penetration, flange_back_spacing), E=E_STEEL, nu=nu,
-                           two_point=two_point, damping=contact_damping, fade=fade)
+                           two_point=two_point, damping=contact_damping, fade=fade, interpolation=interpolation)
     wheel_load = (2 * F_PRIM + M_WS * G_ACC) / 2  # 66 602.3 N (§2.3)
     return VehicleSpec("Cooperrider truck", (frame, *wheelsets), tuple(elements), contact, _creep(law, G, nu, mu),
                        normal=normal, wheel_load=wheel_load)
@@ -240,12 +243,12 @@ def car(law: str = "she", G: float = DYTSI_G, nu: float = NU, mu: float = MU, ta
         normal: str = "elastic", table: str = "rsgeo", smoothing: float = 0.0,
         penetration: str = "hertz", contact_damping: float = CONTACT_DAMPING, fade: float = FADE,
         gyroscopic: str = "physical", body_pitch_inertia: float = I_CAR[1], body: str = "free",
-        flange_back_spacing: float = FLANGE_BACK) -> VehicleSpec:
+        flange_back_spacing: float = FLANGE_BACK, interpolation: str = "pchip") -> VehicleSpec:
     """The four-axle Cooperrider car: car body on two trucks at x = +-7.5 m.
 
     Defaults: the published model, as for :func:`truck` (``table``, ``G`` Pa, ``table_dy`` m); ``smoothing``
     (m), ``penetration``, ``contact_damping`` (N s/m), ``fade`` (m/m), ``gyroscopic``,
-    ``flange_back_spacing`` (m) as for :func:`truck`. ``body_pitch_inertia`` (kg m^2): the car
+    ``flange_back_spacing`` (m), ``interpolation`` as for :func:`truck`. ``body_pitch_inertia`` (kg m^2): the car
     body's Iy; the sheet's 5.0e5, while DYTSI's code divides the body's pitch moment by Ix = 2.80e5
     (sheet §1, §6 item 2).
     ``body="held"`` holds the car body at its nominal position: the two trucks are then two copies
@@ -258,18 +261,19 @@ def car(law: str = "she", G: float = DYTSI_G, nu: float = NU, mu: float = MU, ta
     f1, w1, e1 = _truck_elements("leading", U1, carbody.name, gyroscopic=gyroscopic)
     f2, w2, e2 = _truck_elements("trailing", -U1, carbody.name, gyroscopic=gyroscopic)
     contact = TableContact(_table(table, table_dy, nu, smoothing, penetration, flange_back_spacing), E=E_STEEL,
-                           nu=nu, damping=contact_damping, fade=fade)
+                           nu=nu, damping=contact_damping, fade=fade, interpolation=interpolation)
     return VehicleSpec("Cooperrider car", (carbody, f1, *w1, f2, *w2), tuple(e1 + e2), contact, _creep(law, G, nu, mu),
                        normal=normal)
 
 
 def wheelset(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU, table_dy: float = 2e-5,
-             normal: str = "kinematic", table: str = "railmbs", smoothing: float = 0.0) -> VehicleSpec:
+             normal: str = "kinematic", table: str = "railmbs", smoothing: float = 0.0,
+             interpolation: str = "pchip") -> VehicleSpec:
     """One Cooperrider wheelset (y, yaw, spin) on a frame moving with the vehicle, held by the primary
     lateral (2 k1) and yaw (2 k2 s1^2) stiffnesses of §2.4; static wheel load of §2.3. A fast model
-    for trying the critical-speed tools. ``table``, ``smoothing`` (m) as for :func:`truck`."""
+    for trying the critical-speed tools. ``table``, ``smoothing`` (m), ``interpolation`` as for :func:`truck`."""
     ws = Wheelset("wheelset", M_WS, I_WS, (0.0, 0.0, R0), free=("y", "yaw", "pitch"), r0=R0)
-    contact = TableContact(_table(table, table_dy, nu, smoothing), E=E_STEEL, nu=nu)
+    contact = TableContact(_table(table, table_dy, nu, smoothing), E=E_STEEL, nu=nu, interpolation=interpolation)
     return restrained_wheelset(ws, contact, _creep(law, G, nu, mu), ky=2 * K1, kpsi=2 * K2 * S1**2, normal=normal,
                                wheel_load=(2 * F_PRIM + M_WS * G_ACC) / 2, name="Cooperrider wheelset")
 

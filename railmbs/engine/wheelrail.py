@@ -30,7 +30,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from ..contact.creep import ALIASES
 from ..contact.ellipse import ellipse_columns
@@ -38,6 +37,7 @@ from ..contact.fastsim import BOUNDS, DEFAULT_GRID, FLEXIBILITIES
 from ..contact.hertz import effective_modulus
 from ..vehicle.specs import ConicalContact, CreepLawSpec, LinearCreep, TableContact, Wheelset
 from . import wheelrail_kernel as wk
+from .table_interp import hermite_coefficients
 from .trackframe import COLUMNS, PSI, Y
 
 SIDES = ("left", "right")
@@ -295,15 +295,13 @@ class WheelRailElement:
         data = np.column_stack(cols)
         # the kernel's table at the rows, columns by name (diagnostics and tests)
         self.table_data, self.table_index = data, {n: i for i, n in enumerate(names)}
-        # C1 interpolation (monotone cubic Hermite): a piecewise-linear table has a kink at every row,
-        # which forces adaptive integrators into tiny steps; PCHIP keeps jumps local without overshoot.
-        # The kernel evaluates the cubic per interval as polynomial coefficients in w (Horner form).
-        slopes = PchipInterpolator(t.y, data, axis=0).derivative()(t.y) * t.dy
+        # cubic Hermite interpolation between rows (a piecewise-linear table has a kink at every row,
+        # which forces adaptive integrators into tiny steps), slopes by TableContact.interpolation;
+        # the kernel evaluates the cubic per interval as polynomial coefficients in w (Horner form).
         self._y0 = float(t.y[0])
         self._inv_dy = 1.0 / t.dy
         self._n = t.y.size
-        a, b, da, db = data[:-1], data[1:], slopes[:-1], slopes[1:]
-        self._coef = np.ascontiguousarray(np.stack([a, da, 3 * (b - a) - 2 * da - db, 2 * (a - b) + da + db], axis=1))
+        self._coef = hermite_coefficients(t.y, data, self.contact.interpolation)
         self.r_centre = 0.5 * (float(t("left_r", 0.0)) + float(t("right_r", 0.0)))
         self.y_range = t.y_range
 

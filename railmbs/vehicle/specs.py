@@ -392,7 +392,9 @@ class TableContact:
     the table loses a second point with a gap smaller than the wheel's approach, its gap is made to
     grow at this rate beyond that row instead of the point vanishing within one row (a force jump;
     see :func:`railmbs.engine.wheelrail._contact_slots`); 0 switches it off. At 0.5 the load leaves
-    such a point over about 0.15 mm of lateral travel on the Cooperrider truck."""
+    such a point over about 0.15 mm of lateral travel on the Cooperrider truck. ``interpolation``
+    between the table's rows: ``"pchip"`` (monotone cubic Hermite, C1) or ``"spline"`` (cubic splines
+    between the columns' jumps, C2 there; see :mod:`railmbs.engine.table_interp`)."""
 
     table: object
     E: float = 2.1e11
@@ -400,11 +402,15 @@ class TableContact:
     damping: float = 1.0e5
     two_point: bool = True
     fade: float = 0.5
+    interpolation: str = "pchip"
 
     def __post_init__(self) -> None:
         _finite("E", self.E, "Pa", positive=True)
         _finite("damping", self.damping, "N s/m", nonneg=True)
         _finite("fade", self.fade, "m of gap per m of lateral displacement", nonneg=True)
+        if self.interpolation not in ("pchip", "spline"):
+            raise SpecError(f"interpolation must be 'pchip' or 'spline' (between the contact table's rows), "
+                            f"got {self.interpolation!r}")
         if not 0 <= self.nu < 0.5:
             raise SpecError(f"nu must lie in [0, 0.5), got {self.nu}")
 
