@@ -11,14 +11,18 @@ The orbit method's monodromy matrix is 2 n + 4 independent one-period runs from 
 assembles its own copy of the model from the model's vehicle spec and route (an Exudyn system
 cannot be pickled); a run depends only on the model, the start state, the duration, the speed and
 the step count, so the workers' results are those of the parent's model (checked bit for bit in
-tests/test_orbits.py). Workers are started with ``spawn`` (no fork of a process holding Exudyn).
+tests/test_orbits.py). Workers are started with ``spawn`` (no fork of a process holding Exudyn) and
+end with their parent, also when it is killed (:func:`exit_with_parent`).
 """
 
 from __future__ import annotations
 
 import hashlib
 import multiprocessing
+import multiprocessing.connection
+import os
 import pickle
+import threading
 from collections import OrderedDict
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -98,8 +102,25 @@ class ModelPool:
         self.close()
 
 
+def exit_with_parent() -> None:
+    """In a spawned worker: end this process as soon as its parent process ends, however it ends.
+    A parent killed by a signal (SIGTERM, SIGKILL) never shuts its pool down, and the workers, blocked
+    on a task queue they hold open themselves, would run on for ever; the parent's sentinel (a pipe
+    whose writing end only the parent holds) becomes readable when it dies."""
+    parent = multiprocessing.parent_process()
+    if parent is None:
+        return
+
+    def watch() -> None:
+        multiprocessing.connection.wait([parent.sentinel])
+        os._exit(1)
+
+    threading.Thread(target=watch, name="railmbs-exit-with-parent", daemon=True).start()
+
+
 def _start_worker(payload: bytes) -> None:
     global _WORKER_MODEL
+    exit_with_parent()
     _WORKER_MODEL = worker_model(payload)
 
 
