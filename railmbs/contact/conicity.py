@@ -66,12 +66,12 @@ def equilibrium(y, dr) -> float:
 def en15302_conicity(y, delta_r, amplitudes, n_quad: int = 4000) -> np.ndarray:
     """Equivalent conicity tan(gamma_e) (-) by the EN 15302 integral method.
 
-    Parameters
-    ----------
-    y: lateral displacements (m), strictly increasing.
-    delta_r: rolling radius difference r_left - r_right (m) at ``y`` (positive for y > 0).
-    amplitudes: wheelset lateral amplitudes ŷ (m).
-    n_quad: quadrature points over the half period.
+    Parameters:
+
+    - y: lateral displacements (m), strictly increasing.
+    - delta_r: rolling radius difference r_left - r_right (m) at ``y`` (positive for y > 0).
+    - amplitudes: wheelset lateral amplitudes ŷ (m).
+    - n_quad: quadrature points over the half period.
     """
     y, dr = _check(y, delta_r)
     amps = np.atleast_1d(np.asarray(amplitudes, float))

@@ -115,14 +115,14 @@ def fastsim(xi_x: float, xi_y: float, phi: float, a: float, b: float, N: float, 
             return_tractions: bool = False, coefficients=None) -> FastsimResult:
     """Tangential forces of one contact by FASTSIM.
 
-    Parameters
-    ----------
-    xi_x, xi_y: longitudinal and lateral creepage (-); phi: spin (1/m).
-    a, b: semi-axes (m), ``a`` along the rolling direction; N: normal force (N); mu: friction (-).
-    G: shear modulus (Pa); nu: Poisson ratio (-).
-    nx, ny: elements per strip and number of strips (grid size).
-    bound: ``"parabolic"`` or ``"elliptic"`` traction bound.
-    flexibility: ``"three"`` or ``"single"``.
+    Parameters:
+
+    - xi_x, xi_y: longitudinal and lateral creepage (-); phi: spin (1/m).
+    - a, b: semi-axes (m), ``a`` along the rolling direction; N: normal force (N); mu: friction (-).
+    - G: shear modulus (Pa); nu: Poisson ratio (-).
+    - nx, ny: elements per strip and number of strips (grid size).
+    - bound: ``"parabolic"`` or ``"elliptic"`` traction bound.
+    - flexibility: ``"three"`` or ``"single"``.
     """
     if a <= 0 or b <= 0:
         raise ValueError(f"contact semi-axes must be positive (m), got a={a}, b={b}")

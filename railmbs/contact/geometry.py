@@ -52,17 +52,17 @@ def _positive(name: str, value: float, unit: str) -> float:
 class WheelRailGeometry:
     """Everything that fixes the contact geometry of a wheelset on straight track.
 
-    Parameters
-    ----------
-    wheel_left, wheel_right: wheel profiles (``kind="wheel"``).
-    rail_left, rail_right: rail profiles, not inclined, gauge side at negative y.
-    rail_inclination: slope of the rail cant towards the track centre (-), 1:40 = 0.025.
-    gauge: track gauge (m), measured ``gauge_depth`` below the top of rail.
-    gauge_depth: depth below the top of rail where the gauge is measured (m), 0.014 by EN 13848.
-    flange_back_spacing: distance between the backs of the two flanges (m).
-    r0: nominal rolling radius (m), the wheel radius where the wheel profile has z = 0.
-    flange_back_offset: distance from the back of the flange to the profile origin (m);
-        by default minus the smallest y of the wheel profile (0.070 m for S1002).
+    Parameters:
+
+    - wheel_left, wheel_right: wheel profiles (``kind="wheel"``).
+    - rail_left, rail_right: rail profiles, not inclined, gauge side at negative y.
+    - rail_inclination: slope of the rail cant towards the track centre (-), 1:40 = 0.025.
+    - gauge: track gauge (m), measured ``gauge_depth`` below the top of rail.
+    - gauge_depth: depth below the top of rail where the gauge is measured (m), 0.014 by EN 13848.
+    - flange_back_spacing: distance between the backs of the two flanges (m).
+    - r0: nominal rolling radius (m), the wheel radius where the wheel profile has z = 0.
+    - flange_back_offset: distance from the back of the flange to the profile origin (m);
+      by default minus the smallest y of the wheel profile (0.070 m for S1002).
     """
 
     wheel_left: Profile
@@ -288,11 +288,11 @@ def _parabolic_min(g: np.ndarray):
 class ContactSolver:
     """Precomputed search data for a :class:`WheelRailGeometry` (build once, solve many states).
 
-    Parameters
-    ----------
-    geometry: the wheel-rail geometry.
-    du: search grid step over the wheel profile (m); the contact point is refined below it.
-    separation: minimum distance on the wheel between two distinct contact points (m).
+    Parameters:
+
+    - geometry: the wheel-rail geometry.
+    - du: search grid step over the wheel profile (m); the contact point is refined below it.
+    - separation: minimum distance on the wheel between two distinct contact points (m).
     """
 
     geometry: WheelRailGeometry

@@ -136,7 +136,7 @@ class ContactTable:
         return out
 
     def flange_contact_onset(self, angle: float = 0.6) -> dict:
-        """Smallest |y| (m) at which each wheel's contact angle exceeds ``angle`` (rad): the left wheel
+        """Smallest ``|y|`` (m) at which each wheel's contact angle exceeds ``angle`` (rad): the left wheel
         for y > 0, the right wheel for y < 0. ``nan`` where it does not happen in the table."""
         res = {}
         for side, sgn in (("left", 1.0), ("right", -1.0)):
@@ -150,7 +150,7 @@ class ContactTable:
         return np.stack([np.nan_to_num(self[f"{s}_gap2"], nan=np.inf) < tolerance for s in SIDES], axis=1)
 
     def roughness(self, column: str = "left_delta", y_max: float = 6e-3) -> float:
-        """Median relative change of ``column``'s slope from one row to the next for |y| < ``y_max``
+        """Median relative change of ``column``'s slope from one row to the next for ``|y|`` < ``y_max``
         (m): 0.0027 for our S1002/UIC60 table, 0.076 for the contact angle of the published RSGEO file
         (8 printed digits at 0.01 mm), 0.012 for that file smoothed over 0.1 mm. Above about 0.02 the
         shooting of periodic orbits fails on the table; :meth:`smoothed` helps."""

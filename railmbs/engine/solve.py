@@ -357,7 +357,7 @@ def simulate(model: Model, t_end: float, state: np.ndarray | None = None, speed:
     quarter of the wall time (tests/test_solvers.py, benchmarks/bench_engine.py).
 
     The run stops as ``derailed`` when a wheelset leaves its contact table (flange
-    climbed, |y| beyond the table) and reports ``failed`` when the integrator fails; a Y/Q above
+    climbed, ``|y|`` beyond the table) and reports ``failed`` when the integrator fails; a Y/Q above
     ``y_over_q_limit`` (Nadal) is reported in the message but does not stop the run.
     """
     if not (t_end > 0):
@@ -434,7 +434,7 @@ def start_run(model: Model, state) -> tuple[np.ndarray, exu.SimulationSettings]:
 
 def solve_watched(model: Model, ss, kind, done: str, failed: str) -> tuple[str, str]:
     """Exudyn's SolveDynamic with solver ``kind`` on the prepared settings ``ss``, watched: a wheelset
-    leaving its contact table (|y| beyond the table: flange climbed) stops the run as ``derailed``;
+    leaving its contact table (``|y|`` beyond the table: flange climbed) stops the run as ``derailed``;
     a solver failure is ``failed`` (message ``failed``), never an exception. Exudyn's console output
     is off during the run (it prints a performance warning on every run whose user functions
     allocate memory, which all Python user functions do). Returns (status, message)."""

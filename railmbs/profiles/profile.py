@@ -40,18 +40,18 @@ class ProfileError(ValueError):
 class Profile:
     """A wheel or rail profile z(y) with smooth derivatives.
 
-    Parameters
-    ----------
-    name: label used in tables and messages.
-    kind: ``"wheel"`` or ``"rail"`` (see module docstring for the conventions).
-    y: lateral coordinates (m), strictly increasing.
-    z: heights (m).
-    smoothing: smoothing parameter of the spline (``lam`` of
-        :func:`scipy.interpolate.make_smoothing_spline`, in m^3) for measured, noisy profiles.
-    knot_step: with ``smoothing = 0``, a least-squares cubic spline with a knot at every
-        ``knot_step``-th point (1 interpolates every point). Profile files carry coordinates rounded
-        to 1e-6 mm at about 0.1 mm spacing; interpolating them exactly turns the rounding into
-        curvature noise of several per cent, which a knot every 4 points (about 0.4 mm) removes.
+    Parameters:
+
+    - name: label used in tables and messages.
+    - kind: ``"wheel"`` or ``"rail"`` (see module docstring for the conventions).
+    - y: lateral coordinates (m), strictly increasing.
+    - z: heights (m).
+    - smoothing: smoothing parameter of the spline (``lam`` of
+      :func:`scipy.interpolate.make_smoothing_spline`, in m^3) for measured, noisy profiles.
+    - knot_step: with ``smoothing = 0``, a least-squares cubic spline with a knot at every
+      ``knot_step``-th point (1 interpolates every point). Profile files carry coordinates rounded
+      to 1e-6 mm at about 0.1 mm spacing; interpolating them exactly turns the rounding into
+      curvature noise of several per cent, which a knot every 4 points (about 0.4 mm) removes.
     """
 
     name: str
@@ -187,13 +187,13 @@ def load_profile(
 ) -> Profile:
     """Load a user profile from a CSV file of ``y, z`` points.
 
-    Parameters
-    ----------
-    path: CSV file (``#`` comments allowed, optional header).
-    kind: ``"wheel"`` or ``"rail"``; conventions in the module docstring.
-    name: label (default: file stem).
-    unit: unit of the file's numbers, ``"mm"`` (default) or ``"m"``.
-    smoothing: spline smoothing parameter (m^3) for measured profiles; 0 interpolates.
+    Parameters:
+
+    - path: CSV file (``#`` comments allowed, optional header).
+    - kind: ``"wheel"`` or ``"rail"``; conventions in the module docstring.
+    - name: label (default: file stem).
+    - unit: unit of the file's numbers, ``"mm"`` (default) or ``"m"``.
+    - smoothing: spline smoothing parameter (m^3) for measured profiles; 0 interpolates.
     """
     name = name or Path(path).stem
     y, z = read_points(path, name)

@@ -59,7 +59,7 @@ class ShootingOptions:
     residual and on the last correction); max_newton: Newton iterations per solve; kink_tol:
     largest difference between a column of the forward and of the backward difference monodromy
     matrix, relative to the matrix's norm, for which the multipliers count as reliable;
-    monodromy_tol: largest monodromy error |M f - f| / |f| (f the flow direction, which M must map
+    monodromy_tol: largest monodromy error ``|M f - f| / |f|`` (f the flow direction, which M must map
     onto itself) for which they count as reliable; fold_step: s, a finer integration step for the
     monodromy matrix of located folds (default: ``step``): with contact tables the monodromy matrix
     converges more slowly in the step than the orbits (the steps must be short against the table
@@ -126,7 +126,7 @@ class OrbitPoint:
     observed coordinate over one period), ``state`` (full state on the section, SI), the nontrivial
     Floquet ``multipliers`` (Poincare map, sorted by decreasing modulus), ``trivial_multiplier``
     (the eigenvalue of the monodromy matrix M whose eigenvector is the flow direction f),
-    ``monodromy_error`` (|M f - f| / |f| in scaled units: how well M maps the flow direction onto
+    ``monodromy_error`` (``|M f - f| / |f|`` in scaled units: how well M maps the flow direction onto
     itself, as the exact monodromy matrix does), ``kink`` (relative difference of forward and
     backward difference monodromy matrices), ``stable`` (no nontrivial multiplier outside the unit
     circle beyond the neutral band; see ``stability``), ``reliable`` (kink and monodromy error below

@@ -79,17 +79,17 @@ def _shape(shape: str, u):
 class Route:
     """A sequence of sections; see the module docstring for signs and units.
 
-    Parameters
-    ----------
-    sections: :class:`Straight`, :class:`Transition` and :class:`CircularCurve` in running order.
-    cant_base: b in h = b sin(phi) (m).
-    allow_jumps: accept a step in curvature or cant between two sections that are not transitions
-        (a curve entered without a transition); by default this is an error.
-    flexible: :class:`~railmbs.track.flexible.FlexibleTrack` masses under every wheelset, or None
-        for rigid track (default).
-    irregularity: :class:`~railmbs.track.irregularity.TrackIrregularity` added to the design track
-        under every wheelset (alignment, level, cross-level), or None (default). Steady states and
-        linearisations use the design track.
+    Parameters:
+
+    - sections: :class:`Straight`, :class:`Transition` and :class:`CircularCurve` in running order.
+    - cant_base: b in h = b sin(phi) (m).
+    - allow_jumps: accept a step in curvature or cant between two sections that are not transitions
+      (a curve entered without a transition); by default this is an error.
+    - flexible: :class:`~railmbs.track.flexible.FlexibleTrack` masses under every wheelset, or None
+      for rigid track (default).
+    - irregularity: :class:`~railmbs.track.irregularity.TrackIrregularity` added to the design track
+      under every wheelset (alignment, level, cross-level), or None (default). Steady states and
+      linearisations use the design track.
     """
 
     sections: tuple
@@ -253,7 +253,7 @@ class Route:
         return self._ramp(s, self._c0, self._c1)[1]
 
     def superelevation(self, s):
-        """Superelevation |h|(s) = b |sin phi| (m)."""
+        """Superelevation ``|h|(s) = b |sin phi|`` (m)."""
         return self.cant_base * np.abs(np.sin(self.cant(s)))
 
     def heading(self, s):

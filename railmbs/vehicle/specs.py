@@ -46,13 +46,13 @@ def _vec3(name: str, value, unit: str, nonneg: bool = False) -> tuple[float, flo
 class RigidBodySpec:
     """A rigid body.
 
-    Parameters
-    ----------
-    name: unique label.
-    mass: kg.
-    inertia: principal moments (Ix, Iy, Iz) about the centre of mass, kg m^2.
-    position: nominal centre of mass (x, y, z) in the vehicle frame, m.
-    free: coordinates left free (subset of x, y, z, roll, pitch, yaw); the others are held at 0.
+    Parameters:
+
+    - name: unique label.
+    - mass: kg.
+    - inertia: principal moments (Ix, Iy, Iz) about the centre of mass, kg m^2.
+    - position: nominal centre of mass (x, y, z) in the vehicle frame, m.
+    - free: coordinates left free (subset of x, y, z, roll, pitch, yaw); the others are held at 0.
     """
 
     name: str
@@ -128,16 +128,16 @@ class SpringDamper:
     """Linear spring-damper between attachment points on two bodies (``"ground"``: the frame moving
     with the vehicle), acting along the fixed vehicle axes.
 
-    Parameters
-    ----------
-    name: label.
-    body_a, body_b: the two bodies; forces are reported as acting on ``body_b``.
-    point_a, point_b: nominal attachment points (x, y, z) in the vehicle frame, m; ``point_b``
-        defaults to ``point_a``.
-    stiffness: (kx, ky, kz), N/m; damping: (cx, cy, cz), N s/m.
-    rot_stiffness: (k_roll, k_pitch, k_yaw) between the two bodies, N m/rad; rot_damping: N m s/rad.
-    preload: force (N, vehicle axes) the element exerts on ``body_b`` in the nominal geometry,
-        e.g. the static load of a vertical spring.
+    Parameters:
+
+    - name: label.
+    - body_a, body_b: the two bodies; forces are reported as acting on ``body_b``.
+    - point_a, point_b: nominal attachment points (x, y, z) in the vehicle frame, m; ``point_b``
+      defaults to ``point_a``.
+    - stiffness: (kx, ky, kz), N/m; damping: (cx, cy, cz), N s/m.
+    - rot_stiffness: (k_roll, k_pitch, k_yaw) between the two bodies, N m/rad; rot_damping: N m s/rad.
+    - preload: force (N, vehicle axes) the element exerts on ``body_b`` in the nominal geometry,
+      e.g. the static load of a vertical spring.
     """
 
     name: str
@@ -456,18 +456,18 @@ class CreepLawSpec:
 class VehicleSpec:
     """A complete vehicle.
 
-    Parameters
-    ----------
-    name: label.
-    bodies: rigid bodies (wheelsets, frames, car bodies).
-    suspensions: spring-dampers and yaw dampers.
-    contact: :class:`ConicalContact` or :class:`TableContact`.
-    creep: :class:`LinearCreep` or :class:`CreepLawSpec`.
-    normal: ``"kinematic"`` (wheelset z and roll held; normal forces are the static wheel loads) or
-        ``"elastic"`` (z and roll free, Hertz normal forces from the penetration).
-    wheel_load: static normal force per wheel for ``"kinematic"`` (N); default: the weight of the
-        whole vehicle shared equally by all wheels.
-    gravity: m/s^2.
+    Parameters:
+
+    - name: label.
+    - bodies: rigid bodies (wheelsets, frames, car bodies).
+    - suspensions: spring-dampers and yaw dampers.
+    - contact: :class:`ConicalContact` or :class:`TableContact`.
+    - creep: :class:`LinearCreep` or :class:`CreepLawSpec`.
+    - normal: ``"kinematic"`` (wheelset z and roll held; normal forces are the static wheel loads) or
+      ``"elastic"`` (z and roll free, Hertz normal forces from the penetration).
+    - wheel_load: static normal force per wheel for ``"kinematic"`` (N); default: the weight of the
+      whole vehicle shared equally by all wheels.
+    - gravity: m/s^2.
     """
 
     name: str
