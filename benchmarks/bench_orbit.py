@@ -1,8 +1,10 @@
 """v_n by orbits in several configurations, one after the other in this process, the first the
 baseline: orbits, one-period runs, runs per orbit, simulated and wall time, v_n and the fold's leading
 multipliers, and the ratios. A configuration is ``MODE/EVERY``: the monodromy (``full``, every column
-by differences, or ``subspace``, the dominant subspace) and ``OrbitOptions.multipliers_every`` (1:
-the multipliers at every orbit; 4: at every fourth and wherever they decide).
+by differences, ``subspace``, the dominant subspace with the carried complement in the corrector's
+Jacobian, or ``picard``, the dominant subspace with Newton-Picard's zero complement) and
+``OrbitOptions.multipliers_every`` (1: the multipliers at every orbit; 4: at every fourth and
+wherever they decide).
 
     python benchmarks/bench_orbit.py [--case truck] [--workers 1] [--configs full/1,full/4] [--margin 2]
 
@@ -29,14 +31,14 @@ def truck(mode: str, every: int, workers: int, margin: int = 2):
     model = assemble(cr.truck(table="rsgeo", G=cr.DYTSI_G, smoothing=1e-4), 65.0)
     opt = OrbitOptions(seed_speeds=(65.0,), seed_amplitudes=(7.5e-3,), seed_time=6.0, v_min=45.0, v_max=66.0,
                        max_points=48, multipliers_every=every,
-                       shooting=ShootingOptions(workers=workers, monodromy=mode, subspace_margin=margin))
+                       shooting=shooting(mode, workers, margin))
     return nonlinear_critical_speed(model, "orbit", v_start=65.0, orbit=opt)
 
 
 def flanged(mode: str, every: int, workers: int, margin: int = 2):
     model = assemble(cr.wickens_a_flanged(), 48.0)
     opt = OrbitOptions(seed_speeds=(48.0,), seed_amplitudes=(12e-3,), v_min=45.0, v_max=49.0, multipliers_every=every,
-                       shooting=ShootingOptions(step=1e-4, workers=workers, monodromy=mode, subspace_margin=margin))
+                       shooting=shooting(mode, workers, margin, step=1e-4))
     return nonlinear_critical_speed(model, "orbit", v_start=48.0, orbit=opt)
 
 
@@ -44,11 +46,18 @@ def wheelset(mode: str, every: int, workers: int, margin: int = 2):
     model = assemble(cr.wheelset(), 60.0)
     opt = OrbitOptions(seed_speeds=(60.0, 50.0), seed_amplitudes=(4.5e-3,), seed_time=3.0, v_min=35.0, v_max=62.0,
                        multipliers_every=every,
-                       shooting=ShootingOptions(workers=workers, monodromy=mode, subspace_margin=margin))
+                       shooting=shooting(mode, workers, margin))
     return nonlinear_critical_speed(model, "orbit", v_start=60.0, orbit=opt)
 
 
 CASES = {"truck": truck, "flanged": flanged, "wheelset": wheelset}
+
+
+def shooting(mode: str, workers: int, margin: int, **kw) -> ShootingOptions:
+    """ShootingOptions of a configuration's MODE (see the module docstring)."""
+    complement = "picard" if mode == "picard" else "carried"
+    return ShootingOptions(workers=workers, monodromy="full" if mode == "full" else "subspace",
+                           subspace_margin=margin, complement=complement, **kw)
 
 
 def main(argv=None) -> None:

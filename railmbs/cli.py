@@ -15,6 +15,7 @@ import typer
 from . import __version__
 from .contact import build_contact_table, table_conicity, wheel_rail_geometry, write_rsgeo
 from .contact.geometry import GeometryError
+from .engine.solve import REFERENCE_STEP
 from .profiles import ProfileError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
@@ -175,7 +176,7 @@ def critical(
                                 "each other: orbit, the monodromy matrix's columns; sweep, its start states; "
                                 "continuation, sweep and ramping, several bisection speeds per round (each "
                                 "process assembles its own copy of the model; 2 on a 2-core machine)"),
-    orbit_step: float = typer.Option(2.5e-4, "--orbit-step", help="orbit: integration step of the shooting "
+    orbit_step: float = typer.Option(REFERENCE_STEP, "--orbit-step", help="orbit: integration step of the shooting "
                                      "runs (s; fixed-step RK44)"),
     seed_speeds: str | None = typer.Option(None, "--seed-speeds", help="orbit: comma-separated speeds (m/s) of "
                                            "the seeding runs (default: v_start and 0.85, 0.7, 0.55 of it)"),

@@ -68,6 +68,26 @@ def test_the_subspace_grows_when_a_multiplier_enters_above_rho():
     assert second.discarded < 0.5
 
 
+def test_the_carried_complement_keeps_the_jacobian_close_where_picard_drops_it():
+    """The corrector's monodromy model in subspace mode (complement="carried"): an earlier orbit's
+    matrix, corrected on this orbit's dominant subspace, maps the subspace exactly as this orbit's
+    matrix does and its complement as before. With the earlier matrix off by 1 % everywhere, the model
+    is off by about that much, while Newton-Picard's rank-m matrix misses the whole complement (its
+    multipliers up to 0.2 plus the non-normal coupling)."""
+    M, f = _map([0.95 * np.exp(2.2j), -0.8, 0.6])
+    rng = np.random.default_rng(5)
+    E = rng.normal(size=M.shape)
+    old = M + 0.01 * np.linalg.norm(M, 2) * E / np.linalg.norm(E, 2)
+    sub = dominant_subspace(_apply(M), f, np.zeros((20, 0)), rho=0.5, margin=2, tol=1e-10, max_iter=60)
+    model = sub.updated(old)
+    assert np.allclose(model @ sub.basis, M @ sub.basis, atol=1e-12)
+    P = np.eye(20) - sub.basis @ sub.basis.T  # the complement
+    assert np.allclose(model @ P, old @ P, atol=1e-12)
+    carried, picard = np.linalg.norm(model - M, 2), np.linalg.norm(sub.monodromy() - M, 2)
+    print(f"|model - M| {carried:.3g}, |rank-m - M| {picard:.3g}, |M| {np.linalg.norm(M, 2):.3g}")
+    assert carried < 0.011 * np.linalg.norm(M, 2) < picard
+
+
 def test_orthonormal_with_puts_f_first_and_drops_dependent_columns():
     rng = np.random.default_rng(0)
     f = rng.normal(size=6)

@@ -127,7 +127,7 @@ def _newton_or_settle_design(model: Model, q: np.ndarray, v: np.ndarray, tol: fl
         if not (settle > 0 and _track_constant(model, s0, s0 + V * settle)):
             raise
         run = simulate(model, settle, np.concatenate([q, v]), speed=V, position=s0, solver="implicit",
-                       max_step=IMPLICIT_SETTLE_STEP, output_step=0.05)
+                       max_step=REFERENCE_STEP, output_step=0.05)
         model.set_speed(V, 0.0, 0.0, s0)
         if run.status != "completed":
             raise RuntimeError(f"{first}; a {settle:g} s run at {V:g} m/s to settle ended {run.status}: "
@@ -140,7 +140,9 @@ def _newton_or_settle_design(model: Model, q: np.ndarray, v: np.ndarray, tol: fl
             raise RuntimeError(f"{first}; again after a {settle:g} s run at {V:g} m/s: {second}") from second
 
 
-IMPLICIT_SETTLE_STEP = 2.5e-4  # s, step of the settling run of steady_state
+#: s, the reference step of the fixed-step solvers: the implicit solver's default and the settling run of
+#: steady_state, the orbit method's RK44 default, the step that ``step="auto"`` choices are checked against
+REFERENCE_STEP = 2.5e-4
 
 
 def _track_constant(model: Model, s_a: float, s_b: float) -> bool:

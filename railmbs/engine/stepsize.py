@@ -17,7 +17,7 @@ import numpy as np
 
 from ..vehicle.specs import DryFrictionDamper, LoadProportionalFriction
 from .model import Model
-from .solve import Trajectory, simulate
+from .solve import REFERENCE_STEP, Trajectory, simulate
 
 # a vehicle with any of these keeps the reference step: on the laden two-axle wagon (leaf-spring and
 # link friction) the 2 ms step passed the check at its start speed (36.5 m/s), yet its continuation
@@ -31,7 +31,6 @@ FRICTION_ELEMENTS = (DryFrictionDamper, LoadProportionalFriction)
 # cover the flange impacts at the others, so the candidates stop at 2 ms, where the continuation v_n
 # equals the 0.25 ms one (60.156 m/s).
 CANDIDATES = (2e-3, 1e-3, 5e-4)
-REFERENCE_STEP = 2.5e-4  # s
 
 
 @dataclass(frozen=True)

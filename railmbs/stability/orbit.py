@@ -439,12 +439,13 @@ def follow_branch(prob: OrbitProblem, p0: OrbitPoint, direction: float, opt: Orb
             return pts, (f"stalled near {q.speed:.2f} m/s ({q.amplitude * 1e3:.2f} mm): {STALL_STEPS} steps below "
                          f"{STALL} x ds_min, a non-smooth point the corrector cannot pass"), "failed"
         # corrector iterations of an easy and of a hard step (Newton-Picard converges linearly on the
-        # complement of the subspace: measured 12-16 iterations where full Newton takes 7)
+        # complement of the subspace, complement="picard": measured 12-16 iterations where full Newton takes 7)
         # (the targeted search's lean orbits cost a run per iteration and one more: larger steps pay for more
         # iterations; not in the exploration, where larger steps moved the lateral truck's Hopf end from
         # 78.85 to 79.04 m/s)
         lean_target = past_fold is not None and every > 1
-        easy, hard = (8, 14) if lean_target else (5, 8) if prob.opt.monodromy == "full" else (12, 20)
+        newton = prob.opt.monodromy == "full" or prob.opt.complement == "carried"
+        easy, hard = (8, 14) if lean_target else (5, 8) if newton else (12, 20)
         ds = min(ds * 1.5, opt.ds_max) if it <= easy else ds * 0.7 if it >= hard else ds
         back = _retraced(pts)
         if back is not None:

@@ -20,9 +20,8 @@ import numpy as np
 
 from .. import __version__
 from ..engine import Model, simulate
-from ..engine.solve import SOLVERS
+from ..engine.solve import REFERENCE_STEP, SOLVERS
 
-IMPLICIT_STEP = 2.5e-4  # s, implicit solver's default fixed step
 SUSTAIN_FRACTION = 0.5  # of its amplitude a hunting run must keep over t_sustain
 
 RAMP_REFINE = ("hold", "extrapolate")
@@ -154,7 +153,7 @@ class CriticalSpeedOptions:
         if self.step == "auto":
             raise ValueError("step='auto' must be resolved by the search before runs (nonlinear_critical_speed)")
         return {"rtol": self.rtol, "atol": self.atol, "output_step": 0.005, "solver": self.solver,
-                "max_step": self.step or (IMPLICIT_STEP if self.solver == "implicit" else 0.01)}
+                "max_step": self.step or (REFERENCE_STEP if self.solver == "implicit" else 0.01)}
 
 
 @dataclass

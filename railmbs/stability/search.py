@@ -9,6 +9,7 @@ from dataclasses import replace
 
 from ..engine.derailment import NADAL_LIMIT
 from ..engine.model import Model
+from ..engine.solve import REFERENCE_STEP
 from .linear import DERAILMENT_TOL, LinearStabilityResult, linear_critical_speed
 from .nonlinear import nonlinear_critical_speed
 from .orbit import orbit_options_from
@@ -55,8 +56,8 @@ def linear_scan(model: Model, v_min: float, v_max: float, neutral: float = 1e-5,
 
 def critical_speeds(model: Model, method: str = "continuation", v_max: float = 160.0,
                     options: CriticalSpeedOptions | None = None, v_start: float | None = None,
-                    neutral: float = 1e-5, orbit_step: float = 2.5e-4, hopf: bool = True, seed_speeds: tuple = (),
-                    workers: int = 1, progress=None,
+                    neutral: float = 1e-5, orbit_step: float = REFERENCE_STEP, hopf: bool = True,
+                    seed_speeds: tuple = (), workers: int = 1, progress=None,
                     y_over_q_limit: float | None = NADAL_LIMIT, executor="local",
                     scheduler: str | None = None, orbit_search: str = "explore"
                     ) -> tuple[LinearStabilityResult, CriticalSpeedResult]:

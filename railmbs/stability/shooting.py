@@ -41,9 +41,11 @@ import numpy as np
 
 from ..engine import Model
 from ..engine.flow import FLOW_SOLVERS, flow
+from ..engine.solve import REFERENCE_STEP
 
 SCALED_TOL = 1e-8  # Newton tolerance in scaled units (length scale 1 mm: 1e-11 m)
 MONODROMY = ("full", "subspace")
+COMPLEMENTS = ("carried", "picard")
 
 
 @dataclass(frozen=True)
@@ -72,13 +74,17 @@ class ShootingOptions:
     iteration for m vectors; :mod:`railmbs.stability.subspace`): the subspace keeps
     ``subspace_margin`` Ritz values below ``rho`` and is iterated until its invariance residual is
     below ``subspace_tol`` (relative); it is carried from orbit to orbit along a branch, and the full
-    matrix is formed only at seeds; max_picard: iterations per solve in that mode (each one run; they
-    converge linearly on the complement, at the rate of its largest multiplier: measured on the truck,
-    12 iterations for a step that full Newton takes in 7).
+    matrix is formed only at seeds; complement: what the corrector's Jacobian takes for the
+    monodromy operator off the dominant subspace in that mode: ``"carried"`` (default) the last full
+    matrix, corrected on every later orbit's subspace (:meth:`DominantSubspace.updated`), so Newton's
+    method keeps its rate; ``"picard"`` zero, the Newton-Picard splitting, whose iterations converge
+    only linearly at the rate of the complement's largest multiplier (measured on the truck, 12
+    iterations for a step that full Newton takes in 7); max_picard: iterations per solve in
+    that mode (each one run).
     """
 
     solver: str = "rk4"
-    step: float = 2.5e-4
+    step: float = REFERENCE_STEP
     length_scale: float = 1e-3
     speed_scale: float = 10.0
     fd_step: float = 1e-6
@@ -95,6 +101,7 @@ class ShootingOptions:
     subspace_margin: int = 2
     subspace_tol: float = 1e-3
     max_picard: int = 40
+    complement: str = "carried"
 
     def __post_init__(self) -> None:
         if self.solver not in FLOW_SOLVERS:
@@ -116,6 +123,8 @@ class ShootingOptions:
             raise ValueError(f"rho must lie in (0, 1) (multiplier modulus), got {self.rho}")
         if not (isinstance(self.subspace_margin, int) and self.subspace_margin >= 1):
             raise ValueError(f"subspace_margin must be a whole number >= 1 (Ritz values), got {self.subspace_margin!r}")
+        if self.complement not in COMPLEMENTS:
+            raise ValueError(f"complement must be one of {', '.join(COMPLEMENTS)}, got {self.complement!r}")
         if not self.subspace_tol > 0:
             raise ValueError(f"subspace_tol must be positive (relative), got {self.subspace_tol}")
 
@@ -224,6 +233,7 @@ class OrbitProblem:
         self.runs = 0
         self.simulated = 0.0
         self.basis = None  # the last dominant subspace (scaled), carried from orbit to orbit
+        self.carried = None  # scaled monodromy matrix of the last full one, updated on each later subspace
         self.last_jacobian = None  # the Broyden-updated Jacobian of the last converged correct()
         self.pool = None
         if self.opt.workers > 1:
@@ -339,6 +349,7 @@ class OrbitProblem:
         J = self._residual_jacobian(M * self.scale[None, :] / self.scale[:, None], ends[2 * self.n:2 * self.n + 4])
         if self.opt.monodromy == "subspace":  # the start of the subspace iteration at the next orbit
             self.basis = _basis_from_matrix(M, f_end, self.scale, self.opt)
+            self.carried = M * self.scale[None, :] / self.scale[:, None]
         return J, M, f_end, zT, kink, rec
 
     def monodromy_action(self, u: np.ndarray, steps: int, X: np.ndarray, zT: np.ndarray):
@@ -374,7 +385,12 @@ class OrbitProblem:
         sub = dominant_subspace(lambda X: self.monodromy_action(u, steps, X, zT), f_end / self.scale,
                                 np.zeros((self.n, 0)) if start is None else start, rho=self.opt.rho,
                                 margin=self.opt.subspace_margin, tol=self.opt.subspace_tol)
-        return self._residual_jacobian(sub.monodromy(), pv_ends), sub, f_end, zT, rec
+        if self.opt.complement == "carried" and self.carried is not None:
+            self.carried = sub.updated(self.carried)
+            Ms = self.carried
+        else:
+            Ms = sub.monodromy()
+        return self._residual_jacobian(Ms, pv_ends), sub, f_end, zT, rec
 
     def _period_speed_tasks(self, z: np.ndarray, T: float, V: float) -> list[tuple]:
         """The four runs of the period and speed columns: differences of the same discrete map (same
@@ -423,7 +439,8 @@ class OrbitProblem:
         u = (u0 if start is None else start).copy()
         J = J0.copy()
         G = self.residual(u, steps)
-        picard = self.opt.monodromy == "subspace"  # the Jacobian is exact only on the dominant subspace
+        # the Jacobian is exact only on the dominant subspace (Newton-Picard: linear convergence)
+        picard = self.opt.monodromy == "subspace" and self.opt.complement == "picard"
         limit = max(self.opt.max_newton, self.opt.max_picard) if picard else self.opt.max_newton
         norms = [float(np.linalg.norm(G))]
         for it in range(1, limit + 1):

@@ -40,7 +40,8 @@ class DominantSubspace:
     |M V - V S|_F / |S|_F of the whole subspace, margin included;
     ``discarded``: modulus of the largest Ritz value at or below ``rho`` (nan when every Ritz value
     lies above it); ``kink``: largest difference of a forward and a backward difference column,
-    relative to |S|_2; ``iterations``: subspace iterations made; ``runs``: one-period runs they took."""
+    relative to |S|_2; ``iterations``: subspace iterations made; ``runs``: one-period runs they took;
+    ``image``: M basis (n x m, scaled), the monodromy operator applied to the returned basis."""
 
     basis: np.ndarray
     S: np.ndarray
@@ -53,6 +54,7 @@ class DominantSubspace:
     iterations: int
     runs: int
     rho: float
+    image: np.ndarray | None = None
 
     @property
     def size(self) -> int:
@@ -67,6 +69,14 @@ class DominantSubspace:
         """The rank-m approximation basis S basis^T of the scaled monodromy matrix (its complement, the
         multipliers below rho, is dropped: the Picard part of the Newton-Picard splitting)."""
         return self.basis @ self.S @ self.basis.T
+
+    def updated(self, model: np.ndarray) -> np.ndarray:
+        """``model`` (an n x n scaled monodromy matrix of an earlier orbit) with its action on the
+        subspace replaced by this orbit's: model + (M V - model V) V^T, so it maps the basis V as M
+        does and the complement as before (the complement's multipliers belong to strongly damped
+        contact and suspension modes that change slowly along a branch; Picard's choice is zero)."""
+        V, W = self.basis, self.image
+        return model + (W - model @ V) @ V.T
 
     def checks(self) -> dict:
         return {"subspace_size": self.size, "ritz_residual": float(self.residual),
@@ -148,7 +158,7 @@ def dominant_subspace(apply, f: np.ndarray, start: np.ndarray, rho: float = 0.5,
         # the wanted pairs must be converged and the whole subspace nearly invariant (a subspace far
         # from the dominant one can have every Ritz value below rho: nothing to test, and wrong)
         if (worst < tol and residual < max(10 * tol, WHOLE_TOL) and V.shape[1] >= want) or it >= max_iter:
-            return DominantSubspace(V, S, mu, trivial, worst, residual, discarded, kink, it, runs, rho)
+            return DominantSubspace(V, S, mu, trivial, worst, residual, discarded, kink, it, runs, rho, W)
         # next basis: f, then M times the rest (a power step of the whole subspace: its span turns
         # towards the dominant invariant subspace by |mu_m+1 / mu_p| per step), grown by random
         # directions when the margin is used up

@@ -38,6 +38,7 @@ from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 from .. import __version__
+from ..engine.solve import REFERENCE_STEP
 from ..stability.nonlinear import METHODS
 from ..stability.runs import CriticalSpeedOptions
 from ..track.route import H_MAX, CircularCurve, RouteError, balance_speed, balance_superelevation, parse_track
@@ -47,7 +48,7 @@ FIVE_OBJECTS_RADII = (300.0, 600.0, 900.0, 1200.0, 2000.0, 4000.0, 6000.0, 10000
 #: the method of a point that computes only the linear critical speed (eigenvalue scan)
 LINEAR = "linear"
 #: options of a point besides the CriticalSpeedOptions fields, with their defaults
-EXTRA_OPTIONS = {"v_max": 160.0, "v_start": None, "neutral": 1e-5, "orbit_step": 2.5e-4, "hopf": True,
+EXTRA_OPTIONS = {"v_max": 160.0, "v_start": None, "neutral": 1e-5, "orbit_step": REFERENCE_STEP, "hopf": True,
                  "seed_speeds": ()}
 
 
