@@ -15,8 +15,10 @@ import typer
 from . import __version__
 from .contact import build_contact_table, table_conicity, wheel_rail_geometry, write_rsgeo
 from .contact.geometry import GeometryError
-from .engine.solve import REFERENCE_STEP
 from .profiles import ProfileError
+from .stability.orbit import OrbitOptions
+from .stability.runs import CriticalSpeedOptions
+from .stability.search import SEARCH_DEFAULTS
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="railmbs: railway vehicle dynamics — contact geometry and critical speeds.")
@@ -143,6 +145,10 @@ def vehicles() -> None:
         typer.echo(f"{name:<{width}}  {doc}")
 
 
+#: the defaults of ``railmbs critical``: the options' own (one source, see SEARCH_DEFAULTS)
+_R, _S, _O = CriticalSpeedOptions(), SEARCH_DEFAULTS, OrbitOptions()
+
+
 @app.command("critical")
 def critical(
     target: str = typer.Argument(..., help="a library vehicle FAMILY:NAME (`railmbs vehicles` lists them), e.g. "
@@ -151,23 +157,28 @@ def critical(
                               "or a curve entry 'entry:R=1800,h=0.045,ST=500,TC=100,CC=500' (lengths in m)"),
     method: str = typer.Option("continuation", help="continuation, ramping, sweep or orbit (periodic orbits by "
                                "shooting and continuation: v_n at the lowest fold of a stable branch)"),
-    v_min: float = typer.Option(20.0, "--v-min", help="lowest speed searched (m/s)"),
-    v_max: float = typer.Option(160.0, "--v-max", help="highest speed of the eigenvalue scan (m/s)"),
+    v_min: float = typer.Option(_R.v_min, "--v-min", help="lowest speed searched (m/s)"),
+    v_max: float = typer.Option(_S["v_max"], "--v-max", help="highest speed of the eigenvalue scan (m/s)"),
     v_start: float | None = typer.Option(None, "--v-start", help="speed where the search starts hunting (m/s)"),
-    resolution: float = typer.Option(0.1, help="resolution of v_n (m/s)"),
-    speed_step: float = typer.Option(5.0, "--speed-step", help="coarse speed step (m/s)"),
-    t_run: float = typer.Option(4.0, "--t-run", help="simulated time per run (s)"),
-    t_sustain: float = typer.Option(0.0, "--t-sustain", help="time (s) a hunting run is continued and must keep "
+    resolution: float = typer.Option(_R.resolution, help="resolution of v_n (m/s)"),
+    speed_step: float = typer.Option(_R.speed_step, "--speed-step", help="coarse speed step (m/s)"),
+    t_run: float = typer.Option(_R.t_run, "--t-run", help="simulated time per run (s)"),
+    t_sustain: float = typer.Option(_R.t_sustain, "--t-sustain",
+                                    help="time (s) a hunting run is continued and must keep "
                                     "half its amplitude (0: off); near a fold motions linger before they die"),
-    ramp_refine: str = typer.Option("hold", "--ramp-refine", help="ramping: 'hold' (runs at constant speed from "
+    ramp_refine: str = typer.Option(_R.ramp_refine, "--ramp-refine",
+                                    help="ramping: 'hold' (runs at constant speed from "
                                     "the ramp's states) or 'extrapolate' (death speeds to zero rate)"),
-    neutral: float = typer.Option(1e-5, help="modes with |Re| below this (1/s) count as neutral in the eigenvalue "
+    neutral: float = typer.Option(_S["neutral"],
+                                  help="modes with |Re| below this (1/s) count as neutral in the eigenvalue "
                                   "scan (raise it to pass over a mode that grows too slowly to matter)"),
-    decay_threshold: float = typer.Option(1e-4, "--decay-threshold", help="amplitude (m) below which a run counts "
+    decay_threshold: float = typer.Option(_R.decay_threshold, "--decay-threshold",
+                                          help="amplitude (m) below which a run counts "
                                           "as decayed; set it well below the hunting amplitude (curves: 1e-6)"),
-    confirm_runs: int = typer.Option(0, "--confirm-runs", help="further runs that must keep a hunting amplitude "
+    confirm_runs: int = typer.Option(_R.confirm_runs, "--confirm-runs",
+                                     help="further runs that must keep a hunting amplitude "
                                      "(1 tells four times slower decays from a limit cycle)"),
-    solver: str = typer.Option("dopri5", help="dopri5 (adaptive explicit) or implicit (generalized-alpha, "
+    solver: str = typer.Option(_R.solver, help="dopri5 (adaptive explicit) or implicit (generalized-alpha, "
                                "fixed step; 3-6x faster with elastic contact)"),
     step: str | None = typer.Option(None, help="step (s): DOPRI5's cap (0.01) or the implicit step (2.5e-4); "
                                     "'auto' (implicit): the largest of 2, 1, 0.5 ms that keeps the hunting "
@@ -176,16 +187,17 @@ def critical(
                                 "each other: orbit, the monodromy matrix's columns; sweep, its start states; "
                                 "continuation, sweep and ramping, several bisection speeds per round (each "
                                 "process assembles its own copy of the model; 2 on a 2-core machine)"),
-    orbit_step: float = typer.Option(REFERENCE_STEP, "--orbit-step", help="orbit: integration step of the shooting "
+    orbit_step: float = typer.Option(_S["orbit_step"], "--orbit-step", help="orbit: integration step of the shooting "
                                      "runs (s; fixed-step RK44)"),
     seed_speeds: str | None = typer.Option(None, "--seed-speeds", help="orbit: comma-separated speeds (m/s) of "
                                            "the seeding runs (default: v_start and 0.85, 0.7, 0.55 of it)"),
-    extended: bool = typer.Option(False, "--extended", help="sweep and orbit: start runs from 0.5, 1 and 1.5 "
+    extended: bool = typer.Option(_R.extended, "--extended", help="sweep and orbit: start runs from 0.5, 1 and 1.5 "
                                   "times the disturbance, both signs"),
-    disturbance: float = typer.Option(4.5e-3, help="lateral disturbance of every body at the start of a run (m)"),
-    hopf: bool = typer.Option(True, "--hopf/--no-hopf", help="orbit: also switch onto the periodic branch at the "
+    disturbance: float = typer.Option(_R.disturbance,
+                                      help="lateral disturbance of every body at the start of a run (m)"),
+    hopf: bool = typer.Option(_S["hopf"], "--hopf/--no-hopf", help="orbit: also switch onto the periodic branch at the "
                               "Hopf point of the eigenvalue scan"),
-    orbit_search: str = typer.Option("explore", "--orbit-search", help="orbit: explore (branches from every seed, "
+    orbit_search: str = typer.Option(_O.search, "--orbit-search", help="orbit: explore (branches from every seed, "
                                      "both directions) or targeted (a continuation by runs first; the branch "
                                      "through its lowest hunting state followed down through its fold; the "
                                      "exploration when that finds none)"),

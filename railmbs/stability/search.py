@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from types import MappingProxyType
 
 from ..engine.derailment import NADAL_LIMIT
 from ..engine.model import Model
@@ -54,10 +55,18 @@ def linear_scan(model: Model, v_min: float, v_max: float, neutral: float = 1e-5,
                                  y_over_q_limit=y_over_q_limit)
 
 
-def critical_speeds(model: Model, method: str = "continuation", v_max: float = 160.0,
+#: the search's options besides the CriticalSpeedOptions fields, with their defaults (v_max, v_start m/s;
+#: neutral 1/s; orbit_step s; seed_speeds m/s): the one source of critical_speeds' keywords, the
+#: command line's defaults and the study specs' extra options
+SEARCH_DEFAULTS = MappingProxyType({"v_max": 160.0, "v_start": None, "neutral": 1e-5, "orbit_step": REFERENCE_STEP,
+                                    "hopf": True, "seed_speeds": ()})
+
+
+def critical_speeds(model: Model, method: str = "continuation", v_max: float = SEARCH_DEFAULTS["v_max"],
                     options: CriticalSpeedOptions | None = None, v_start: float | None = None,
-                    neutral: float = 1e-5, orbit_step: float = REFERENCE_STEP, hopf: bool = True,
-                    seed_speeds: tuple = (), workers: int = 1, progress=None,
+                    neutral: float = SEARCH_DEFAULTS["neutral"], orbit_step: float = SEARCH_DEFAULTS["orbit_step"],
+                    hopf: bool = SEARCH_DEFAULTS["hopf"], seed_speeds: tuple = SEARCH_DEFAULTS["seed_speeds"],
+                    workers: int = 1, progress=None,
                     y_over_q_limit: float | None = NADAL_LIMIT, executor="local",
                     scheduler: str | None = None, orbit_search: str = "explore"
                     ) -> tuple[LinearStabilityResult, CriticalSpeedResult]:

@@ -38,18 +38,17 @@ from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 from .. import __version__
-from ..engine.solve import REFERENCE_STEP
 from ..stability.nonlinear import METHODS
 from ..stability.runs import CriticalSpeedOptions
+from ..stability.search import SEARCH_DEFAULTS
 from ..track.route import H_MAX, CircularCurve, RouteError, balance_speed, balance_superelevation, parse_track
 
 #: radii (m) of the five-objects study (../shared/references/critical_speeds.md §3)
 FIVE_OBJECTS_RADII = (300.0, 600.0, 900.0, 1200.0, 2000.0, 4000.0, 6000.0, 10000.0)
 #: the method of a point that computes only the linear critical speed (eigenvalue scan)
 LINEAR = "linear"
-#: options of a point besides the CriticalSpeedOptions fields, with their defaults
-EXTRA_OPTIONS = {"v_max": 160.0, "v_start": None, "neutral": 1e-5, "orbit_step": REFERENCE_STEP, "hopf": True,
-                 "seed_speeds": ()}
+#: options of a point besides the CriticalSpeedOptions fields, with their defaults (the search's own)
+EXTRA_OPTIONS = SEARCH_DEFAULTS
 
 
 class StudyError(ValueError):
