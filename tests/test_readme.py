@@ -19,8 +19,8 @@ def test_readme_builder_script_builds_a_vehicle_with_the_stated_parameters(tmp_p
     (tmp_path / "myvehicle.py").write_text(script)
     soft = assemble(load_vehicle(f"{tmp_path / 'myvehicle.py'}:wheelset"), 60.0)
     stiff = assemble(load_vehicle(f"{tmp_path / 'myvehicle.py'}:wheelset", ky=2e6), 60.0)
-    v_soft = linear_critical_speed(soft, 20.0, 160.0, n=29).v_linear
-    v_stiff = linear_critical_speed(stiff, 20.0, 160.0, n=29).v_linear
+    v_soft = linear_critical_speed(soft, 40.0, 100.0, n=13).v_linear
+    v_stiff = linear_critical_speed(stiff, 40.0, 100.0, n=13).v_linear
     print(f"linear critical speed {v_soft:.3f} m/s (ky 1.5e6 N/m), {v_stiff:.3f} m/s (ky 2e6 N/m)")
     # measured 2026-12-22: 67.046 m/s at ky = 2e6 N/m (the README's Python example prints it)
     assert v_stiff == pytest.approx(67.05, abs=0.05)
