@@ -27,22 +27,22 @@ from railmbs.engine import assemble
 from railmbs.stability import OrbitOptions, ShootingOptions, nonlinear_critical_speed
 
 
-def truck(mode: str, every: int, workers: int, margin: int = 2):
+def truck(mode: str, every: int, workers: int, margin: int = 2, max_points: int = 150):
     model = assemble(cr.truck(table="rsgeo", G=cr.DYTSI_G, smoothing=1e-4), 65.0)
     opt = OrbitOptions(seed_speeds=(65.0,), seed_amplitudes=(7.5e-3,), seed_time=6.0, v_min=45.0, v_max=66.0,
-                       max_points=48, multipliers_every=every,
+                       max_points=max_points, multipliers_every=every,
                        shooting=shooting(mode, workers, margin))
     return nonlinear_critical_speed(model, "orbit", v_start=65.0, orbit=opt)
 
 
-def flanged(mode: str, every: int, workers: int, margin: int = 2):
+def flanged(mode: str, every: int, workers: int, margin: int = 2, max_points: int = 60):
     model = assemble(cr.wickens_a_flanged(), 48.0)
     opt = OrbitOptions(seed_speeds=(48.0,), seed_amplitudes=(12e-3,), v_min=45.0, v_max=49.0, multipliers_every=every,
                        shooting=shooting(mode, workers, margin, step=1e-4))
     return nonlinear_critical_speed(model, "orbit", v_start=48.0, orbit=opt)
 
 
-def wheelset(mode: str, every: int, workers: int, margin: int = 2):
+def wheelset(mode: str, every: int, workers: int, margin: int = 2, max_points: int = 60):
     model = assemble(cr.wheelset(), 60.0)
     opt = OrbitOptions(seed_speeds=(60.0, 50.0), seed_amplitudes=(4.5e-3,), seed_time=3.0, v_min=35.0, v_max=62.0,
                        multipliers_every=every,
@@ -66,12 +66,15 @@ def main(argv=None) -> None:
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--configs", default="full/1,full/4", help="MODE/EVERY, comma-separated; the first is the baseline")
     ap.add_argument("--margin", type=int, default=2, help="subspace_margin of the subspace mode")
+    ap.add_argument("--max-points", type=int, default=None, help="OrbitOptions.max_points (orbits per branch "
+                    "direction; default: the case's)")
     a = ap.parse_args(argv)
     rows = []
     for mode in a.configs.split(","):
         kind, every = mode.split("/")
         t0 = time.perf_counter()
-        res = CASES[a.case](kind, int(every), a.workers, a.margin)
+        extra = {} if a.max_points is None else {"max_points": a.max_points}
+        res = CASES[a.case](kind, int(every), a.workers, a.margin, **extra)
         wall = time.perf_counter() - t0
         orbits = sum(len(b.points) for b in res.branches)
         runs = res.run.get("orbit_runs", 0)
