@@ -12,7 +12,7 @@ Cases: ``truck``, the Cooperrider truck on the published model's RSGEO table smo
 its flange-contact branch from a run at 65 m/s from 7.5 mm (the README's tuned seeds; measured
 before: 62 orbits, 4 882 runs, 10.5 min, fold 51.449 m/s on 2 workers); ``flanged``, the flanged
 Wickens wheelset (test_orbits' closed-form case, fold = V_c 46.2706 m/s); ``wheelset``, the S1002
-wheelset (test_orbits' fixture: seeds at 60 and 50 m/s).
+wheelset (test_orbits' fixture: seeds at 60 and 50 m/s); ``car``, the Cooperrider car (targeted search).
 """
 
 from __future__ import annotations
@@ -50,7 +50,23 @@ def wheelset(mode: str, every: int, workers: int, margin: int = 2, max_points: i
     return nonlinear_critical_speed(model, "orbit", v_start=60.0, orbit=opt)
 
 
-CASES = {"truck": truck, "flanged": flanged, "wheelset": wheelset}
+def car(mode: str, every: int, workers: int, margin: int = 2, max_points: int = 60):
+    """The Cooperrider car (published model, table smoothed over 0.1 mm), targeted search from a
+    continuation from 7.5 mm at 65 m/s (2 m/s steps, 6 s runs, implicit auto), no further seeds: measured
+    2026-12-22 with full/4 on 2 workers, 17 792 runs, about 37 min, unreliable 57.814 m/s (the stable
+    branch ends at a Neimark-Sacker point; docs/ARCHITECTURE.md)."""
+    from railmbs.stability import CriticalSpeedOptions
+
+    model = assemble(cr.car(smoothing=1e-4), 65.0)
+    runs = CriticalSpeedOptions(t_run=6.0, v_min=45.0, speed_step=2.0, disturbance=7.5e-3, solver="implicit",
+                                step="auto")
+    opt = OrbitOptions(search="targeted", seed_time=6.0, v_min=45.0, v_max=66.0, seed_speeds=(), seed_amplitudes=(),
+                       max_switches=0, max_points=max_points, multipliers_every=every,
+                       shooting=shooting(mode, workers, margin))
+    return nonlinear_critical_speed(model, "orbit", v_start=65.0, options=runs, orbit=opt)
+
+
+CASES = {"truck": truck, "flanged": flanged, "wheelset": wheelset, "car": car}
 
 
 def shooting(mode: str, workers: int, margin: int, **kw) -> ShootingOptions:
