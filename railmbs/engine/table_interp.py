@@ -22,7 +22,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import CubicSpline, PchipInterpolator
 
-INTERPOLATIONS = ("pchip", "spline")
+from ..vehicle.specs import TABLE_INTERPOLATIONS as INTERPOLATIONS
+
 JUMP_RATIO = 10.0
 SLOPE_TOLERANCE = 0.2
 MAX_PASSES = 30

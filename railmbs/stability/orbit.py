@@ -444,8 +444,7 @@ def follow_branch(prob: OrbitProblem, p0: OrbitPoint, direction: float, opt: Orb
         # iterations; not in the exploration, where larger steps moved the lateral truck's Hopf end from
         # 78.85 to 79.04 m/s)
         lean_target = past_fold is not None and every > 1
-        newton = prob.opt.monodromy == "full" or prob.opt.complement == "carried"
-        easy, hard = (8, 14) if lean_target else (5, 8) if newton else (12, 20)
+        easy, hard = (8, 14) if lean_target else (12, 20) if prob.picard else (5, 8)
         ds = min(ds * 1.5, opt.ds_max) if it <= easy else ds * 0.7 if it >= hard else ds
         back = _retraced(pts)
         if back is not None:

@@ -47,19 +47,19 @@ def start_speed(lin: LinearStabilityResult, v_max: float, v_start: float | None 
     return None, ""
 
 
-def linear_scan(model: Model, v_min: float, v_max: float, neutral: float = 1e-5,
-                y_over_q_limit: float | None = NADAL_LIMIT) -> LinearStabilityResult:
-    """The eigenvalue scan of a search on [``v_min``, ``v_max``] (m/s): a speed every 5 m/s, at
-    least 10; ``neutral`` (1/s) and ``y_over_q_limit`` (-) as in :func:`critical_speeds`."""
-    return linear_critical_speed(model, v_min, v_max, n=max(10, int((v_max - v_min) / 5) + 1), neutral=neutral,
-                                 y_over_q_limit=y_over_q_limit)
-
-
 #: the search's options besides the CriticalSpeedOptions fields, with their defaults (v_max, v_start m/s;
 #: neutral 1/s; orbit_step s; seed_speeds m/s): the one source of critical_speeds' keywords, the
 #: command line's defaults and the study specs' extra options
 SEARCH_DEFAULTS = MappingProxyType({"v_max": 160.0, "v_start": None, "neutral": 1e-5, "orbit_step": REFERENCE_STEP,
                                     "hopf": True, "seed_speeds": ()})
+
+
+def linear_scan(model: Model, v_min: float, v_max: float, neutral: float = SEARCH_DEFAULTS["neutral"],
+                y_over_q_limit: float | None = NADAL_LIMIT) -> LinearStabilityResult:
+    """The eigenvalue scan of a search on [``v_min``, ``v_max``] (m/s): a speed every 5 m/s, at
+    least 10; ``neutral`` (1/s) and ``y_over_q_limit`` (-) as in :func:`critical_speeds`."""
+    return linear_critical_speed(model, v_min, v_max, n=max(10, int((v_max - v_min) / 5) + 1), neutral=neutral,
+                                 y_over_q_limit=y_over_q_limit)
 
 
 def critical_speeds(model: Model, method: str = "continuation", v_max: float = SEARCH_DEFAULTS["v_max"],

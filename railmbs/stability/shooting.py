@@ -241,6 +241,12 @@ class OrbitProblem:
 
             self.pool = FlowPool(model, self.opt.workers)
 
+    @property
+    def picard(self) -> bool:
+        """Whether the corrector's Jacobian is exact only on the dominant subspace (Newton-Picard: it
+        converges linearly): subspace mode with ``complement="picard"``."""
+        return self.opt.monodromy == "subspace" and self.opt.complement == "picard"
+
     def close(self) -> None:
         """Stop the worker processes, if any."""
         if self.pool is not None:
@@ -439,8 +445,7 @@ class OrbitProblem:
         u = (u0 if start is None else start).copy()
         J = J0.copy()
         G = self.residual(u, steps)
-        # the Jacobian is exact only on the dominant subspace (Newton-Picard: linear convergence)
-        picard = self.opt.monodromy == "subspace" and self.opt.complement == "picard"
+        picard = self.picard
         limit = max(self.opt.max_newton, self.opt.max_picard) if picard else self.opt.max_newton
         norms = [float(np.linalg.norm(G))]
         for it in range(1, limit + 1):

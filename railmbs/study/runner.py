@@ -22,7 +22,8 @@ import pandas as pd
 from .. import __version__
 from ..parallel import Executor, open_executor
 from ..revision import code_revision
-from .spec import EXTRA_OPTIONS, LINEAR, StudyPoint, StudySpec, spec_dict
+from ..stability.search import SEARCH_DEFAULTS
+from .spec import LINEAR, StudyPoint, StudySpec, spec_dict
 from .store import PointStore
 
 #: columns of a study table, in order (units in the names; the grid parameters follow as param.NAME)
@@ -55,7 +56,7 @@ def compute_point(point: StudyPoint) -> dict:
     try:
         vehicle = load_vehicle(point.vehicle.target, **point.builder_params)
         opts = dict(point.options)
-        extra = {k: opts.pop(k, d) for k, d in EXTRA_OPTIONS.items()}
+        extra = {k: opts.pop(k, d) for k, d in SEARCH_DEFAULTS.items()}
         crit = CriticalSpeedOptions(**opts)
         stage = f"assembling on {point.track}"
         model = assemble(vehicle, crit.v_min, route=parse_track(point.track))

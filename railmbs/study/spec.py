@@ -47,8 +47,6 @@ from ..track.route import H_MAX, CircularCurve, RouteError, balance_speed, balan
 FIVE_OBJECTS_RADII = (300.0, 600.0, 900.0, 1200.0, 2000.0, 4000.0, 6000.0, 10000.0)
 #: the method of a point that computes only the linear critical speed (eigenvalue scan)
 LINEAR = "linear"
-#: options of a point besides the CriticalSpeedOptions fields, with their defaults (the search's own)
-EXTRA_OPTIONS = SEARCH_DEFAULTS
 
 
 class StudyError(ValueError):
@@ -221,15 +219,15 @@ def check_vehicle(veh: VehicleCase, grid: tuple = ()) -> None:
 
 
 def _check_options(opts: dict, what: str) -> None:
-    known = {f.name for f in fields(CriticalSpeedOptions)} | set(EXTRA_OPTIONS)
+    known = {f.name for f in fields(CriticalSpeedOptions)} | set(SEARCH_DEFAULTS)
     unknown = sorted(set(opts) - known)
     if unknown:
         raise StudyError(f"unknown study option(s) {unknown} in {what}; options are {sorted(known)}")
     try:
-        crit = CriticalSpeedOptions(**{k: v for k, v in opts.items() if k not in EXTRA_OPTIONS})
+        crit = CriticalSpeedOptions(**{k: v for k, v in opts.items() if k not in SEARCH_DEFAULTS})
     except (TypeError, ValueError) as exc:
         raise StudyError(f"{what}: {exc}") from None
-    v_max = opts.get("v_max", EXTRA_OPTIONS["v_max"])
+    v_max = opts.get("v_max", SEARCH_DEFAULTS["v_max"])
     if not v_max > crit.v_min:
         raise StudyError(f"{what}: option v_max = {v_max} m/s must exceed v_min = {crit.v_min} m/s")
     v_start = opts.get("v_start")

@@ -378,6 +378,10 @@ class ConicalContact:
         _finite("l0", self.l0, "m", positive=True)
 
 
+#: slope rules of TableContact.interpolation (railmbs.engine.table_interp)
+TABLE_INTERPOLATIONS = ("pchip", "spline")
+
+
 @dataclass(frozen=True, eq=False)
 class TableContact:
     """Contact geometry from a :class:`~railmbs.contact.table.ContactTable` (zero yaw), Hertz normal
@@ -408,7 +412,7 @@ class TableContact:
         _finite("E", self.E, "Pa", positive=True)
         _finite("damping", self.damping, "N s/m", nonneg=True)
         _finite("fade", self.fade, "m of gap per m of lateral displacement", nonneg=True)
-        if self.interpolation not in ("pchip", "spline"):
+        if self.interpolation not in TABLE_INTERPOLATIONS:
             raise SpecError(f"interpolation must be 'pchip' or 'spline' (between the contact table's rows), "
                             f"got {self.interpolation!r}")
         if not 0 <= self.nu < 0.5:
