@@ -8,7 +8,7 @@ Two contact tables: our S1002/UIC60 1:40 geometry at gauge 1435 mm and flange-ba
 flange contact from about 7.9 mm), with the shear modulus of the DTU code, G = E/(2(1-nu)).
 
 On the RSGEO table both published speeds are reproduced within the +-10 %: linear 110.22 m/s
-(-6.0 %), v_n 57.50 m/s by continuation (+6.5 %), on a subcritical branch that ends in flange contact.
+(-6.0 %), v_n 57.27 m/s by continuation (+6.1 %), on a subcritical branch that ends in flange contact.
 (Until the wheelset spin became a coordinate of its own, the drifting spin angle tilted the wheelset
 node's yaw axis and this branch ended at the Hopf point.)"""
 
@@ -106,7 +106,8 @@ def published_continuation(published_truck, published_linear):
 
 @pytest.mark.slow
 def test_published_table_truck_nonlinear_speed_within_10_percent(published_continuation):
-    """Continuation at 0.1 m/s from the hunting motion at 115 m/s (measured: v_n = 57.50 m/s, +6.5 %)."""
+    """Continuation at 0.1 m/s from the hunting motion at 115 m/s (measured: v_n = 57.27 m/s, +6.1 %;
+    57.50 m/s before the spin's gyroscopic couple was made exact)."""
     res = published_continuation
     print(f"continuation: {res.message}; {res.run['simulated_s']:.0f} s simulated, {res.run['wall_s']:.0f} s wall; "
           f"{res.v_nonlinear / V_N_REF - 1:+.1%} against {V_N_REF} m/s")
@@ -117,8 +118,11 @@ def test_published_table_truck_nonlinear_speed_within_10_percent(published_conti
 @pytest.mark.slow
 def test_published_table_truck_hunting_branch_is_subcritical(published_continuation, published_linear):
     """The shape of the published bifurcation diagram: the periodic branch born at the Hopf point grows
-    as the speed falls (measured 4.0 mm at 115 m/s, 7.9 mm at 60 m/s, 8.2 mm at the fold), so v_n lies
-    far below the linear speed, and the fold is in flange contact (RSGEO table: from about 7.9 mm)."""
+    as the speed falls (measured 4.0 mm at 115 m/s, 7.98 mm at 60 m/s, 8.05-8.14 mm in the last 0.3 m/s
+    above v_n), so v_n lies far below the linear speed, and the fold is in flange contact (RSGEO table:
+    from about 7.9 mm). The growth is checked on the 5 m/s steps: within a few resolution steps of the
+    fold the 4 s runs end on the lingering motion before its collapse, whose amplitude moves by
+    +-0.06 mm from run to run (measured 8.14 at 57.34 m/s, 8.08 at 57.27 m/s)."""
     res = published_continuation
     on_branch = [(v, a) for v, st, a in zip(res.speeds, res.states, res.amplitudes, strict=True)
                  if st.startswith("hunting") and v >= res.v_nonlinear]
@@ -126,8 +130,9 @@ def test_published_table_truck_hunting_branch_is_subcritical(published_continuat
     amps = [a for _, a in on_branch]
     print([(round(v, 2), round(a * 1e3, 2)) for v, a in on_branch])
     assert res.v_nonlinear < 0.6 * published_linear.v_linear
-    assert all(a2 > a1 for a1, a2 in zip(amps, amps[1:], strict=False))  # grows towards the fold
-    assert amps[-1] > 7.5e-3
+    coarse = [a for v, a in on_branch if v >= res.v_nonlinear + 1.0]
+    assert len(coarse) >= 10 and all(a2 > a1 for a1, a2 in zip(coarse, coarse[1:], strict=False))  # grows
+    assert min(amps[len(coarse):]) > 7.5e-3  # flange contact at the fold
 
 
 @pytest.mark.slow
@@ -157,7 +162,8 @@ def test_published_table_truck_v_n_with_sustained_runs(published_truck):
     Here every hunting run must keep half its amplitude for 16 s, and the continuation starts at 90 m/s,
     where a 4.5 mm disturbance settles on the flange-contact branch (from 115 m/s, 16 s runs follow the
     small irregular motion near the Hopf point instead, which ends near 100 m/s). Measured: v_n =
-    56.72 m/s (+5.1 %), against 57.50 m/s from 4 s runs started at 115 m/s."""
+    56.72 m/s (+5.1 %), against 57.50 m/s from 4 s runs started at 115 m/s (both before the spin's
+    gyroscopic couple was made exact; the 4 s runs now give 57.27 m/s, this test was not rerun)."""
     opt = CriticalSpeedOptions(speed_step=5.0, resolution=0.1, v_min=20.0, solver="implicit", step=2.5e-4,
                                t_sustain=16.0)
     res = nonlinear_critical_speed(published_truck, "continuation", v_start=90.0, options=opt)
@@ -173,7 +179,8 @@ def test_published_table_truck_v_n_with_sustained_runs(published_truck):
 
 @pytest.mark.slow
 @pytest.mark.validation  # on demand: minutes of CI time; measured results in its docstring
-@pytest.mark.xfail(strict=True, reason="measured: continuation 57.50, ramping (4 s holds from the -2 m/s^2 ramp's "
+@pytest.mark.xfail(strict=True, reason="measured (before the gyroscopic couple was made exact): continuation 57.50, "
+                                       "ramping (4 s holds from the -2 m/s^2 ramp's "
                                        "states) 56.10, sweep from 4.5 mm 65.39 m/s. Near the fold the motion lingers "
                                        "before it collapses, so short runs count speeds below the fold as hunting and "
                                        "the outcome depends on the start state at the 1 m/s level (56.72 m/s with 16 s "

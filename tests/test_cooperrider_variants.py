@@ -36,9 +36,9 @@ def test_car_with_its_body_held_is_two_trucks(cooperrider):
 
 
 def test_dytsi_gyroscopic_couple_is_the_codes(cooperrider):
-    """``gyroscopic="dytsi"``: the roll and yaw moments of the wheel-rail element change by
-    (J - Iy) Omega (yaw rate) and -(J - Iy) Omega (roll rate) with J = Iy - Iz = -598 kg m^2, and
-    by nothing else."""
+    """``gyroscopic="dytsi"``: the wheel-rail element's moments change by the spin's gyroscopic couple
+    -dJ (Omega + omega.e_a) (omega x e_a) with dJ = J - Iy, J = Iy - Iz = -598 kg m^2 (to first order
+    dJ Omega (yaw rate) in roll and -dJ Omega (roll rate) in yaw), and by nothing else."""
     V = 50.0
     mods = {g: assemble(cooperrider.truck(gyroscopic=g), V) for g in ("physical", "dytsi")}
     els = {g: m.elements["truck leading wheelset"] for g, m in mods.items()}
@@ -48,10 +48,12 @@ def test_dytsi_gyroscopic_couple_is_the_codes(cooperrider):
     F_d, M_d = els["dytsi"].forces(0.0, disp, rot, vel, angvel)
     omega = V / els["physical"].r_centre
     dJ = (80.0 - 678.0) - 80.0
+    w, e_a = np.array(angvel), np.array([-math.sin(rot[2]), math.cos(rot[2]), 0.0])  # no roll
+    couple = -dJ * (omega + w @ e_a) * np.cross(w, e_a)
     assert np.allclose(F_d, F_p, rtol=0, atol=1e-9)
-    assert M_d[0] - M_p[0] == pytest.approx(dJ * omega * angvel[2], rel=1e-9)
-    assert M_d[2] - M_p[2] == pytest.approx(-dJ * omega * angvel[0], rel=1e-9)
-    assert M_d[1] == pytest.approx(M_p[1], abs=1e-9)
+    assert np.allclose(np.subtract(M_d, M_p), couple, rtol=1e-9, atol=1e-9)
+    assert couple[0] == pytest.approx(dJ * omega * angvel[2], rel=1e-5)  # the first-order terms
+    assert couple[2] == pytest.approx(-dJ * omega * angvel[0], rel=1e-5)
     assert math.isclose(cooperrider.GYROSCOPIC["dytsi"], -598.0)
 
 

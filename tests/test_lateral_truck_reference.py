@@ -1,9 +1,10 @@
 """The nonlinear engine against the numpy reference: the lateral/yaw Cooperrider truck
 (vehicles/cooperrider.py:lateral_truck) on our S1002/UIC60 table with quasi-static contact and
 Shen-Hedrick-Elkins creep, and the same equations written as a plain ODE
-(railmbs.reference.bogie_rhs: the suspension as numpy matrices, the wheel-rail forces of the Python
-reference element). The truck hunts on a subcritical limit cycle of about 1 mm at 70 m/s, below its
-Hopf point (80.4 m/s), so the comparison runs through the nonlinear range."""
+(railmbs.reference.bogie_rhs: the suspension as numpy matrices, the wheel-rail forces of
+railmbs.reference_wheelrail, written again from the equations and sharing no code with the engine's
+kernel or the contact library). The truck hunts on a subcritical limit cycle of about 1 mm at 70 m/s,
+below its Hopf point (80.4 m/s), so the comparison runs through the nonlinear range."""
 
 import numpy as np
 import pytest
@@ -19,24 +20,19 @@ NAMES = ["frame wheelset 1.y", "frame wheelset 1.yaw", "frame wheelset 2.y", "fr
 
 def _pair(cooperrider, spin: bool):
     m = assemble(cooperrider.lateral_truck(spin=spin), V)
-    els = [m.elements["frame wheelset 1"], m.elements["frame wheelset 2"]]
+    wr = cooperrider.lateral_truck_wheel_rail()  # the independent wheel-rail forces, no engine code
 
     def contact(i, y, psi, yd, psid, beta_dot=None):
-        if beta_dot is None:
-            F, M = els[i].evaluate(0.0, (0.0, y, 0.0), (0.0, 0.0, psi), (0.0, yd, 0.0), (0.0, 0.0, psid), record=False)
-            return F[1], M[2]
-        axle = (-np.sin(psi), np.cos(psi))  # the spin perturbation turns about the yawed axle
-        F, M = els[i].evaluate(0.0, (0.0, y, 0.0), (0.0, 0.0, psi), (0.0, yd, 0.0),
-                               (beta_dot * axle[0], beta_dot * axle[1], psid), record=False)
-        return F[1], M[2], M[0] * axle[0] + M[1] * axle[1]
+        Fy, Mz, Ms = wr.forces(V, y, psi, yd, psid, 0.0 if beta_dot is None else beta_dot)
+        return (Fy, Mz) if beta_dot is None else (Fy, Mz, Ms)
 
     f = ref.bogie_rhs(cooperrider.lateral_truck_data(), V, contact, cooperrider.I_WS[1] if spin else None)
-    return m, f
+    return m, f, wr
 
 
 @pytest.fixture(scope="module", params=[False, True], ids=["spin held", "spin free"])
 def lateral(cooperrider, request):
-    return (*_pair(cooperrider, request.param), request.param)
+    return (*_pair(cooperrider, request.param)[:2], request.param)
 
 
 def test_nonlinear_time_history_matches_the_numpy_reference(lateral):
@@ -84,3 +80,39 @@ def test_linearisation_matches_the_numpy_reference(lateral):
     assert np.abs(ev - ev_ref)[~fast].max() / np.abs(ev_ref[~fast]).max() < 1e-6
     assert np.all(np.abs(ev - ev_ref)[fast] < 5e-5 * np.abs(ev_ref[fast]))
     assert ev.real.max() < 1e-9  # linearly stable at 70 m/s: the hunting above is the subcritical cycle
+
+
+@pytest.mark.parametrize("law", ["she", "kalker"])
+@pytest.mark.parametrize("spin", [False, True], ids=["spin held", "spin free"])
+def test_contact_forces_match_the_independent_reference(cooperrider, spin, law):
+    """The engine's wheel-rail forces on one wheelset (lateral force, yaw moment, moment about the
+    axle) against railmbs.reference_wheelrail at random states from the tread to hard flange contact
+    with one wheel unloaded (|y| up to 9 mm, yaw 3 mrad, rates 0.1 m/s, 0.05 rad/s, spin 0.2 rad/s).
+    Measured, Shen-Hedrick-Elkins: 1.4e-10 (force), 5.8e-10 (yaw moment), 4.6e-10 (axle moment) of the
+    largest value; Kalker's linear law 7.5e-9 (unsaturated, it carries the rest fully): the engine's
+    Hertz cache rounds B/A to 7 digits. Kalker's law is compared on the tread (|y| <= 4 mm) only:
+    unsaturated, its flange creep forces exceed the normal load several times and the load transfer
+    has no fixed point (the two codes stop at different iterates, 5 % apart). The reference found
+    three defects, now mended: the quasi-static load transfer stopped after 3 fixed-point steps
+    (2.5e-4 of the flange load, 90 N), the table's roll rate replaced the spin perturbation's roll
+    component instead of adding to it, and the gyroscopic couple lacked the table's roll rate (up to
+    a quarter of the yaw moment in flange contact) and was linear in the angles."""
+    el = assemble(cooperrider.lateral_truck(law=law, spin=spin), V).elements["frame wheelset 1"]
+    wr = cooperrider.lateral_truck_wheel_rail(law=law)
+    rng = np.random.default_rng(1)
+    worst, scale, lifted = np.zeros(3), np.zeros(3), 0
+    y_max = 9e-3 if law == "she" else 4e-3  # unsaturated flange forces: see the docstring
+    for _ in range(200):
+        y, psi = rng.uniform(-y_max, y_max), rng.normal(0, 3e-3)
+        yd, psid, bd = rng.normal(0, 0.1), rng.normal(0, 0.05), rng.normal(0, 0.2) if spin else 0.0
+        axle = (-np.sin(psi), np.cos(psi))
+        F, M = el.evaluate(0.0, (0.0, y, 0.0), (0.0, 0.0, psi), (0.0, yd, 0.0), (bd * axle[0], bd * axle[1], psid),
+                           record=False)
+        e = np.array([F[1], M[2], M[0] * axle[0] + M[1] * axle[1]])
+        r = np.array(wr.forces(V, y, psi, yd, psid, bd))
+        worst, scale = np.maximum(worst, np.abs(e - r)), np.maximum(scale, np.abs(e))
+        lifted += min(p["N"] for p in wr.points(V, y, psi, yd, psid, bd)) == 0.0
+    print(f"largest difference / largest value: {worst / scale}; states with a wheel unloaded: {lifted}")
+    if law == "she":
+        assert scale[0] > 3e5 and lifted > 5  # flange contact with a wheel unloaded was reached
+    assert np.all(worst < 1e-8 * scale)

@@ -105,19 +105,14 @@ LATERAL = ["frame wheelset 1.y", "frame wheelset 1.yaw", "frame wheelset 2.y", "
            "frame.yaw"]  # the coordinate order of railmbs.reference.bogie_matrices
 
 
-def _reference_rhs(cooperrider, model):
+def _reference_rhs(cooperrider):
     """The lateral truck's equations in numpy (railmbs.reference.bogie_rhs): the suspension as numpy
-    matrices, the wheel-rail forces of the same elements (their compiled kernel, held equal to the
-    Python reference element by tests/test_wheelrail_kernel.py); rhs_at(V) -> f(t, x)."""
-    els = [model.elements["frame wheelset 1"], model.elements["frame wheelset 2"]]
+    matrices, the wheel-rail forces of railmbs.reference_wheelrail (its own Hertz, Kalker, creep law,
+    kinematics and load transfer; no engine or contact-library code); rhs_at(V) -> f(t, x)."""
+    wr = cooperrider.lateral_truck_wheel_rail()
 
     def rhs_at(V):
-        def contact(i, y, psi, yd, psid):
-            model.set_speed(V)
-            F, M = els[i].forces(0.0, (0.0, y, 0.0), (0.0, 0.0, psi), (0.0, yd, 0.0), (0.0, 0.0, psid))
-            return F[1], M[2]
-
-        return ref.bogie_rhs(cooperrider.lateral_truck_data(), V, contact)
+        return ref.bogie_rhs(cooperrider.lateral_truck_data(), V, lambda i, *state: wr.forces(V, *state)[:2])
 
     return rhs_at
 
@@ -148,7 +143,7 @@ def test_lateral_truck_orbits_and_fold_match_an_independent_solver(cooperrider):
     assert [s[0] for s in seg] == [False, True] or [s[0] for s in seg] == [True, False]
     assert abs(fold.multipliers[np.argmin(np.abs(fold.multipliers - 1))] - 1) < 0.02
 
-    rhs_at = _reference_rhs(cooperrider, model)
+    rhs_at = _reference_rhs(cooperrider)
     idx = [model.index(n) for n in LATERAL]
     nc = model.n_coordinates
 

@@ -67,7 +67,8 @@ def rsgeo_orbits(cooperrider):
     65 m/s), its flange-contact branch by the targeted search: a continuation by runs from 7.5 mm at
     65 m/s in 2 m/s steps (6 s runs, implicit, automatic step: hunting down to 57 m/s), then the branch
     through its hunting state at 57 m/s followed down through its fold. (The exploration from a run at
-    65 m/s, the README's command, finds the same fold: 51.4489 m/s, benchmarks/bench_orbit.py.)"""
+    65 m/s, the README's command, found the same fold, 51.4489 m/s, before the spin's gyroscopic couple
+    was made exact, benchmarks/bench_orbit.py; not rerun since.)"""
     model = assemble(cooperrider.truck(table="rsgeo", G=cooperrider.DYTSI_G, smoothing=1e-4), 65.0)
     runs = CriticalSpeedOptions(t_run=6.0, v_min=45.0, speed_step=2.0, disturbance=7.5e-3, solver="implicit",
                                 step="auto")
@@ -78,23 +79,22 @@ def rsgeo_orbits(cooperrider):
 
 @pytest.mark.slow
 def test_rsgeo_truck_v_n_by_orbits_reproduces_the_published_speed(rsgeo_orbits):
-    """Measured: the run at 65 m/s settles on an asymmetric flange-contact orbit (leading wheelset
-    +7.61 / -8.03 mm at 56.4 m/s), born where the symmetric branch from the Hopf point loses stability
-    at a branch point (71.18 m/s, multiplier through +1). It loses stability by a period doubling at
-    59.3 m/s, regains it by another at 51.9 m/s and ends in a fold at 51.45 m/s (-4.7 % against the
-    published 53.97 m/s); between the period doublings the runs' motion (continuation 57.50, 56.72 m/s
-    with 16 s sustained runs) is not this orbit. The targeted search follows it from 57 m/s, so it
-    sees the lower period doubling only; a 20 s run 0.5 m/s below the fold from the stable orbit next
-    to it dies out."""
+    """Measured: the run at 65 m/s settles on an asymmetric flange-contact orbit (leading wheelset +7.61 /
+    -8.03 mm at 56.4 m/s), born where the symmetric branch from the Hopf point loses stability at a
+    branch point (71.18 m/s, multiplier through +1). It loses stability by a period doubling at 59.3
+    m/s, regains it by another at 51.9 m/s and ends in a fold at 51.41 m/s (-4.7 % against the published
+    53.97 m/s; 51.449 before the spin's gyroscopic couple was made exact); between the period doublings
+    the runs' motion (continuation 57.27 m/s) is not this orbit. The targeted search follows it from 57
+    m/s, so it sees the lower period doubling only; a 20 s run 0.5 m/s below the fold from the stable
+    orbit next to it dies out."""
     _, res = rsgeo_orbits
     print(res.status, res.message)
     for b in res.branches[0].bifurcations:
         print(b.summary())
     assert res.status == "converged"
     assert res.v_nonlinear == pytest.approx(53.97, rel=0.10)
-    # the figure the README quotes, to its accuracy (a located fold, fold_tol 1e-3 m/s; measured 51.4489
-    # with the full matrix and with the dominant subspace, benchmarks/bench_orbit.py)
-    assert res.v_nonlinear == pytest.approx(51.449, abs=0.005)
+    # the figure the docs quote, to its accuracy (a located fold, fold_tol 1e-3 m/s; measured 51.4097)
+    assert res.v_nonlinear == pytest.approx(51.410, abs=0.005)
     (br,) = [b for b in res.branches if any(f.kind == "fold" and abs(f.speed - res.v_nonlinear) < 1e-6
                                             for f in b.bifurcations)]
     (fold,) = [b for b in br.bifurcations if b.kind == "fold" and b.speed == pytest.approx(res.v_nonlinear, abs=1e-6)]
@@ -158,7 +158,8 @@ def test_branch_switching_at_the_hopf_point(cooperrider):
 @pytest.mark.slow
 def test_seeding_run_length_does_not_change_the_orbit(rsgeo_truck):
     """The issue's factor-1.8 example: from 4.5 mm at 120 m/s, continuation with 4 s runs reports
-    v_n = 57.50 m/s and with 10 s runs 102.50 m/s. As seeds for the shooting, both run lengths give
+    v_n = 57.50 m/s and with 10 s runs 102.50 m/s (measured before the spin's gyroscopic couple was made
+    exact). As seeds for the shooting, both run lengths give
     the same periodic orbit (the run only has to end near it)."""
     orbits = []
     for t_seed in (4.0, 10.0):

@@ -22,6 +22,7 @@ def test_readme_builder_script_builds_a_vehicle_with_the_stated_parameters(tmp_p
     v_soft = linear_critical_speed(soft, 40.0, 100.0, n=13).v_linear
     v_stiff = linear_critical_speed(stiff, 40.0, 100.0, n=13).v_linear
     print(f"linear critical speed {v_soft:.3f} m/s (ky 1.5e6 N/m), {v_stiff:.3f} m/s (ky 2e6 N/m)")
-    # measured 2026-12-22: 67.046 m/s at ky = 2e6 N/m (the README's Python example prints it)
-    assert v_stiff == pytest.approx(67.05, abs=0.05)
+    # measured: 67.778 m/s at ky = 2e6 N/m (the README's Python example prints it; 67.046 m/s before the
+    # gyroscopic couple of the table's roll rate entered quasi-static contact)
+    assert v_stiff == pytest.approx(67.78, abs=0.05)
     assert v_soft != pytest.approx(v_stiff, abs=0.05)  # the parameter reaches the model

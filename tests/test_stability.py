@@ -76,9 +76,10 @@ def test_linear_scan_ends_where_the_steady_state_is_lost():
         "no steady state to linearise at")
 
 
-def _cut_table_wheelset(cr, cut: float = 0.0065):
-    """The elastic S1002 wheelset on a table cut at ``cut`` (m; at 6.5 mm its limit cycle leaves it
-    from 90 m/s up)."""
+def _cut_table_wheelset(cr, cut: float = 0.006):
+    """The S1002 wheelset (quasi-static contact) on a table cut at ``cut`` (m; at 6.0 mm its limit
+    cycle leaves it from 90 m/s up; at 6.5 mm it stays inside since the gyroscopic couple of the table's
+    roll rate is in the model: 6.34 mm at 90 m/s)."""
     ws = Wheelset("wheelset", cr.M_WS, cr.I_WS, (0.0, 0.0, cr.R0), free=("y", "yaw", "pitch"), r0=cr.R0)
     veh = restrained_wheelset(ws, TableContact(cr.contact_table(2e-5, cut), E=cr.E_STEEL, nu=cr.NU),
                               CreepLawSpec("she", cr.G_PHYSICAL, cr.NU, cr.MU), ky=2 * cr.K1,
@@ -87,8 +88,8 @@ def _cut_table_wheelset(cr, cut: float = 0.0065):
 
 
 def test_continuation_repeats_a_derailed_start_lower(cooperrider):
-    """On a table cut at 6.5 mm the S1002 wheelset's limit cycle leaves it (numerical derailment)
-    from 90 m/s up; hunting at 80 m/s stays at 2.7 mm. A continuation started at 100 m/s reports
+    """On a table cut at 6.0 mm the S1002 wheelset's limit cycle leaves it (numerical derailment)
+    from 90 m/s up; hunting at 80 m/s stays at 2.6 mm. A continuation started at 100 m/s reports
     the derailed starts and continues from the first start that hunts."""
     m = _cut_table_wheelset(cooperrider)
     opt = CriticalSpeedOptions(t_run=2.0, speed_step=10.0, resolution=1.0)
@@ -100,8 +101,8 @@ def test_continuation_repeats_a_derailed_start_lower(cooperrider):
 
 
 def test_a_run_derailed_at_a_larger_automatic_step_is_repeated_at_the_reference_step(cooperrider):
-    """Measured on the table cut at 6.5 mm: at 85 m/s from 4.5 mm, 2 s at a 20 ms step leave the table
-    (numerical derailment) while 0.25 ms hunts at 3.6 mm. With the fallback step (what step='auto'
+    """Measured on the table cut at 6.0 mm: at 85 m/s from 4.5 mm, 2 s at a 20 ms step leave the table
+    (numerical derailment, at 1.89 s) while 0.25 ms hunts at 3.6 mm. With the fallback step (what step="auto"
     sets when it chose a step above 0.25 ms) the run is repeated at 0.25 ms, its outcome counts and
     later runs use 0.25 ms."""
     from railmbs.stability.runs import CriticalSpeedResult, _Runner

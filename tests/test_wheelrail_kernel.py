@@ -1,7 +1,9 @@
 """The compiled wheel-rail equations (railmbs.engine.wheelrail_kernel), the one implementation.
 
-Checked against things computed independently of the kernel: the contact library's creep laws
-(validated against Kalker's tables and CONTACT in test_creep.py) at every contact point, the sum of
+Checked against things computed independently of the kernel: the inputs each contact point hands
+to the contact library's creep laws (validated against Kalker's tables and CONTACT in test_creep.py;
+the whole quasi-static chain against railmbs.reference_wheelrail in
+test_lateral_truck_reference.py), the sum of
 the point forces, the Rxyz mapping of force and moment onto the node coordinates written out here,
 the closed-form linear forces of a conical wheelset, and the out-of-table flag. Random wheelset
 states span flange contact on both sides, two-point contact, lift-off and the edge of the table."""
@@ -47,7 +49,12 @@ LAWS = {
 
 @pytest.mark.parametrize("law", list(LAWS))
 @pytest.mark.parametrize("normal", ["elastic", "kinematic"])
-def test_point_creep_forces_are_the_contact_library_laws(cooperrider, law, normal):
+def test_kernel_passes_each_point_to_the_contact_library_law(cooperrider, law, normal):
+    """Plumbing: at every contact point the kernel gives the library law its point's creepages,
+    semi-axes, load and Kalker coefficients (the kernel calls the laws' compiled cores, so this cannot
+    check the laws themselves: test_creep.py holds them against Kalker's tables and CONTACT, and the
+    whole chain of quasi-static contact is checked against an implementation of its own in
+    test_lateral_truck_reference.py)."""
     spec = cooperrider.truck(table="railmbs", G=cooperrider.G_PHYSICAL, table_dy=2e-5, normal=normal)
     creep = CreepLawSpec(law, G=cooperrider.G_PHYSICAL, mu=0.3, options=LAWS[law])
     m = assemble(dataclasses.replace(spec, creep=creep), 70.0)

@@ -34,6 +34,7 @@ from importlib.resources import files
 
 from railmbs import reference
 from railmbs.contact import build_contact_table, read_rsgeo, rsgeo_contact_table, wheel_rail_geometry
+from railmbs.reference_wheelrail import QuasiStaticWheelRail
 from railmbs.vehicle import (
     BogieFrame,
     BumpStop,
@@ -308,6 +309,16 @@ def lateral_truck_data() -> reference.BogieData:
     w = reference.ConicalWheelsetData(M_WS, I_WS[2], 0.0, 0.0, A_LAT, R0, 0.0)
     return reference.BogieData(w, U2, M_FRAME, I_FRAME[2], ky1=2 * K1, kpsi1=2 * K2 * S1**2, ky2=SEC_LATERAL[0],
                                kpsi2=SEC_YAW[0], cy2=SEC_LATERAL[1], cpsi2=SEC_YAW[1])
+
+
+def lateral_truck_wheel_rail(law: str = "she", G: float = G_PHYSICAL, nu: float = NU, mu: float = MU,
+                             table_dy: float = 2e-5, table: str = "railmbs"):
+    """The wheel-rail forces of :func:`lateral_truck` (same parameters) by the independent reference
+    :class:`railmbs.reference_wheelrail.QuasiStaticWheelRail`, which shares no force code with the
+    engine: both wheelsets' ``contact`` callable for :func:`railmbs.reference.bogie_rhs` is
+    ``lambda i, *state: ref.forces(V, *state)``."""
+    return QuasiStaticWheelRail(_table(table, table_dy, nu), (2 * F_PRIM + M_WS * G_ACC) / 2, E_STEEL, nu, G, mu, law,
+                                spin_inertia=I_WS[1])
 
 
 def wickens_a(ky: float = 1.0e6, kpsi: float = 1.0e6) -> VehicleSpec:

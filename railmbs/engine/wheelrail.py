@@ -20,8 +20,10 @@ components of N give the gravitational stiffness) or ``elastic`` (z and roll fre
 penetration of the wheel below the rigid-contact position of the table row, exact to first order in
 the deviation).
 
-The nominal spin's gyroscopic couple (+Iy Omega psidot in roll, -Iy Omega phidot in yaw) is added
-here, so it is part of the connector and hence of Exudyn's linearisation.
+The spin's gyroscopic couple -Iy (Omega + omega . e_a) (omega x e_a) (e_a the axle, omega the wheelset's
+angular velocity without the nominal spin, omega . e_a its spin perturbation: to first order
++Iy Omega psidot in roll, -Iy Omega phidot in yaw, with quasi-static contact phidot the table's roll
+rate) is added here, so it is part of the connector and hence of Exudyn's linearisation.
 """
 
 from __future__ import annotations

@@ -41,6 +41,10 @@ N_TRACK = 9
 # truck: it stops the continuation of periodic orbits and spoils their monodromy matrices); the
 # primary points run at 40-100 um of approach and never see the fade
 DAMPING_ONSET = 1e-5
+# quasi-static normal forces (kinematic contact): converged to this fraction of the axle load, at most
+# LOAD_ITERATIONS fixed-point steps
+LOAD_TOLERANCE = 1e-13
+LOAD_ITERATIONS = 50
 
 # columns of one contact slot (the order of wheelrail.POINT_COLUMNS)
 _DELTA, _Y, _Z, _GAP, _M, _N, _PEN, _AB, _C11, _C22, _C23 = range(11)
@@ -104,9 +108,11 @@ def contact_forces(p, coef, V, Omega, kap, load_factor, y, z, phi, psi, vx, vy, 
     (rad) the wheelset's lateral and vertical displacement, roll and yaw; vx, vy, vz (m/s) its velocity;
     wx, wy, wz (rad/s) its angular velocity without the nominal spin.
 
-    Returns (Fx, Fy, Fz, Mx, My, Mz, out_of_table, points) with forces in N, moments in N m about the
-    centre. With quasi-static contact on a table, the contact points move with the rigid-contact
-    height and roll of the table row (the held z and roll coordinates stay centred). ``detail``: an
+    Returns (Fx, Fy, Fz, Mx, My, Mz, out_of_table, points, phi, wx) with forces in N, moments in N m
+    about the centre, and the roll (rad) and roll rate (rad/s) the contact used (with quasi-static
+    contact the table's, see below). With quasi-static contact on a table, the contact points move
+    with the rigid-contact height and roll of the table row (the held z and roll coordinates stay
+    centred). ``detail``: an
     array (MAX_POINTS, N_DETAIL) that receives one row per active contact point (columns ``D_*``),
     or an empty (0, N_DETAIL) array.
     """
@@ -144,8 +150,10 @@ def contact_forces(p, coef, V, Omega, kap, load_factor, y, z, phi, psi, vx, vy, 
         dz_dy = (coef[i, 1, 0] + (2.0 * coef[i, 2, 0] + 3.0 * coef[i, 3, 0] * w) * w) * inv
         dphi_dy = (coef[i, 1, 1] + (2.0 * coef[i, 2, 1] + 3.0 * coef[i, 3, 1] * w) * w) * inv
         z_r, phi_r = row[0], row[1]
-        if kinematic:  # contact points of the wheelset in rigid contact: the table's roll and height for y
-            phi, wx, vz = phi_r, dphi_dy * vy, dz_dy * vy
+        if kinematic:  # contact points of the wheelset in rigid contact: the table's roll and height for y;
+            # its roll coordinate is held, so wx is the spin perturbation's part alone (kept: overwriting
+            # it dropped -beta_dot sin(psi) from the creepages, found by railmbs.reference_wheelrail)
+            phi, wx, vz = phi_r, wx + dphi_dy * vy, dz_dy * vy
         nslots = (int(p[P_SLOTS_LEFT]), int(p[P_SLOTS_RIGHT]))
         first = (2, 2 + SLOT_WIDTH * nslots[0])
         dz, dphi = z - z_r, phi - phi_r
@@ -235,14 +243,19 @@ def contact_forces(p, coef, V, Omega, kap, load_factor, y, z, phi, psi, vx, vy, 
                 d[D_C11], d[D_C22], d[D_C23] = row[po[k] + _C11], row[po[k] + _C22], row[po[k] + _C23]
             else:
                 d[D_A] = d[D_B] = d[D_C11] = d[D_C22] = d[D_C23] = np.nan
-    return F0, F1, F2, M0, M1, M2, out_of_table, npts
+    return F0, F1, F2, M0, M1, M2, out_of_table, npts, phi, wx
 
 
 @njit(cache=True)
 def _load_transfer(p, row, npts, pN, prho, pn, pex, pet, pxi, po, load_factor):
-    """Quasi-static normal forces of a wheelset held in z and roll (see ``WheelRailElement._load_transfer``)."""
+    """Quasi-static normal forces of a wheelset held in z and roll (the module docstring of
+    :mod:`railmbs.engine.wheelrail`): vertical balance and no roll moment of the contact forces, whose
+    creep part depends on the normal forces, solved by fixed-point iteration to LOAD_TOLERANCE of the
+    load (2-4 iterations in tread contact, up to about 10 in flange contact; a fixed 3 left 2.5e-4 of
+    the flange load, found by the independent reference :mod:`railmbs.reference_wheelrail`)."""
     W2 = 2.0 * p[P_WHEEL_LOAD] * load_factor
-    for _ in range(3):
+    for _ in range(LOAD_ITERATIONS):
+        n_old, n_old_r = pN[0], pN[1]
         a = np.zeros((2, 2))
         for k in range(2):
             N = pN[k]
@@ -264,6 +277,8 @@ def _load_transfer(p, row, npts, pN, prho, pn, pex, pet, pxi, po, load_factor):
         elif nr < 0.0:
             nl, nr = W2 / a11, 0.0
         pN[0], pN[1] = max(nl, 0.0), max(nr, 0.0)
+        if abs(pN[0] - n_old) + abs(pN[1] - n_old_r) <= LOAD_TOLERANCE * W2:
+            return
 
 
 @njit(cache=True)
@@ -389,16 +404,26 @@ def vehicle_forces(p, coef, V, Iy, x, y, z, phi, psi, vx, vy, vz, w0, w1, w2, g,
     load = math.cos(g[T_PHI_REF])
     if grav > 0.0:
         load -= V * V * g[T_KAPPA_REF] * math.sin(g[T_PHI_REF]) / grav
-    F0, F1, F2, M0, M1, M2, oot, npts = contact_forces(p, coef, V, Omega, g[T_KAPPA], load, ly, lz, phi - g[T_PHI],
-                                                       psi - g[T_PSI], lvx, lvy, lvz, lw0, w1, lw2, detail)
+    lpsi = psi - g[T_PSI]
+    F0, F1, F2, M0, M1, M2, oot, npts, lphi, lwx = contact_forces(p, coef, V, Omega, g[T_KAPPA], load, ly, lz,
+                                                                  phi - g[T_PHI], lpsi, lvx, lvy, lvz, lw0, w1,
+                                                                  lw2, detail)
+    # gyroscopic couple of the spin, -Iy (Omega + omega.e_a) (omega x e_a) in the local track axes: e_a the
+    # axle (rolled by the roll the contact used), omega the angular velocity without the nominal spin plus
+    # the rotation of the track axes (heading rate V kappa, cant rate); omega.e_a is the spin perturbation
+    ox, oy, oz = lwx + V * g[T_DPHI_REF], w1, lw2 + V * g[T_KAPPA_REF]
+    ca = math.cos(lphi)
+    ex, ey, ez = -math.sin(lpsi) * ca, math.cos(lpsi) * ca, math.sin(lphi)
+    h = Iy * (Omega + ox * ex + oy * ey + oz * ez)
+    M0 -= h * (oy * ez - oz * ey)
+    M1 -= h * (oz * ex - ox * ez)
+    M2 -= h * (ox * ey - oy * ex)
     # back to the vehicle frame (roll by the cant, then yaw by the heading)
     c, s = math.cos(g[T_PHI]), math.sin(g[T_PHI])
     F1, F2 = c * F1 - s * F2, s * F1 + c * F2
     M1, M2 = c * M1 - s * M2, s * M1 + c * M2
     F0, F1 = cps * F0 - sps * F1, sps * F0 + cps * F1
     M0, M1 = cps * M0 - sps * M1, sps * M0 + cps * M1
-    M0 += Iy * Omega * (lw2 + V * g[T_KAPPA_REF])  # gyroscopic couple of the nominal spin
-    M2 -= Iy * Omega * (lw0 + V * g[T_DPHI_REF])
     return F0, F1, F2, M0, M1, M2, oot, npts
 
 
