@@ -13,12 +13,7 @@ import numpy as np
 import typer
 
 from . import __version__
-from .contact import build_contact_table, table_conicity, wheel_rail_geometry, write_rsgeo
-from .contact.geometry import GeometryError
-from .profiles import ProfileError
-from .stability.orbit import OrbitOptions
-from .stability.runs import CriticalSpeedOptions
-from .stability.search import SEARCH_DEFAULTS
+from .options import SEARCH_DEFAULTS, CriticalSpeedOptions, OrbitOptions
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="railmbs: railway vehicle dynamics — contact geometry and critical speeds.")
@@ -50,6 +45,10 @@ def contact_table(
     wheel_load: float = typer.Option(66.6e3, help="static wheel load for --rsgeo (N)"),
 ) -> None:
     """Contact geometry and equivalent conicity of a wheelset on its track (straight, zero yaw)."""
+    from .contact import build_contact_table, wheel_rail_geometry, write_rsgeo
+    from .contact.geometry import GeometryError
+    from .profiles import ProfileError
+
     try:
         geo = wheel_rail_geometry(wheel, rail, rail_inclination=inclination, gauge=gauge,
                                   flange_back_spacing=flangeback, r0=r0)
@@ -70,6 +69,8 @@ def contact_table(
 
 def summary(table) -> str:
     """Human-readable summary of a contact table (lengths in mm)."""
+    from .contact import table_conicity
+
     d = table.description
     lines = [
         f"railmbs {__version__} — contact geometry {d.get('wheel_left')} on {d.get('rail_left')}",

@@ -15,10 +15,9 @@ from dataclasses import dataclass
 import exudyn as exu
 import numpy as np
 
+from ..options import FLOW_SOLVERS  # noqa: F401 - re-exported
 from .model import Model
 from .solve import _sensor_history, implicit_settings, solve_watched, start_run
-
-FLOW_SOLVERS = ("rk4", "implicit")
 
 
 @dataclass

@@ -8,6 +8,7 @@ import exudyn as exu
 import numpy as np
 
 from .. import __version__
+from ..options import REFERENCE_STEP, SOLVERS  # noqa: F401 - re-exported
 from .model import Model
 
 
@@ -138,11 +139,6 @@ def _newton_or_settle_design(model: Model, q: np.ndarray, v: np.ndarray, tol: fl
             return _newton(model, xs[:n].copy(), xs[n:].copy(), tol, max_iter)
         except RuntimeError as second:
             raise RuntimeError(f"{first}; again after a {settle:g} s run at {V:g} m/s: {second}") from second
-
-
-#: s, the reference step of the fixed-step solvers: the implicit solver's default and the settling run of
-#: steady_state, the orbit method's RK44 default, the step that ``step="auto"`` choices are checked against
-REFERENCE_STEP = 2.5e-4
 
 
 def _track_constant(model: Model, s_a: float, s_b: float) -> bool:
@@ -339,7 +335,6 @@ class Trajectory:
         return self.q[:, self.names.index(name)]
 
 
-SOLVERS = ("dopri5", "implicit")
 IMPLICIT_SPECTRAL_RADIUS = 0.9  # generalized-alpha: slight numerical damping of the fastest (contact) modes
 
 

@@ -37,90 +37,11 @@ import numpy as np
 
 from ..engine import Model, linearise
 from ..engine.flow import flow
+from ..options import SEARCHES, OrbitOptions  # noqa: F401 - re-exported
 from .runs import CriticalSpeedOptions, disturbed_everywhere, start_disturbances
-from .shooting import OrbitPoint, OrbitProblem, ShootingOptions, SolveError, section_crossings
+from .shooting import OrbitPoint, OrbitProblem, SolveError, section_crossings
 
 FOLD_TANGENT = 1e-3  # |dV/ds| (scaled) one side of a fold must exceed
-SEARCHES = ("targeted", "explore")
-
-
-@dataclass(frozen=True)
-class OrbitOptions:
-    """Options of the orbit method, with their units.
-
-    shooting: :class:`ShootingOptions`; ds: initial arclength step (scaled unknowns: coordinates in
-    ``length_scale``, speed in ``speed_scale``); ds_min, ds_max: its bounds; max_dv: m/s, the largest
-    speed change per step; max_points: orbits per branch direction; v_min, v_max: m/s, the speed range
-    (``None``: set by the caller); min_amplitude: m, a branch whose amplitude falls below it has reached
-    the stationary solution; fold_tol: m/s, fold location tolerance; seed_speeds: m/s, speeds of the
-    seeding runs; seed_amplitudes: m, lateral disturbances of every body at which they start;
-    seed_time: s, length of a seeding run; decay_threshold: m, a seeding run whose last period
-    oscillates less gives no seed; hopf_speeds: m/s, Hopf points of the stationary solution at which
-    to switch onto the periodic branch (from the critical eigenvector, see :func:`seed_from_hopf`);
-    hopf_amplitude: m, the observed coordinate's amplitude of that first orbit; max_switches: how
-    many stability losses other than folds (branch points, period doublings, Neimark-Sacker points)
-    get a switching run (see :func:`orbit_search`); multipliers_every: the monodromy matrix and the
-    multipliers at every so many orbits of a branch, and wherever they decide (the ends, at and next
-    to every turn in speed, and every orbit between two whose number of unstable multipliers differs;
-    :func:`complete_multipliers`); the orbits between are solved with the corrector's Broyden Jacobian
-    (1: every orbit in full, as before); search: how :func:`nonlinear_critical_speed` uses
-    the method: ``"targeted"`` (the default: a run-based continuation first, whose lowest hunting states
-    seed one branch followed towards lower speeds through its fold, see
-    :mod:`railmbs.stability.fold_search`; where that gives no located fold, the exploration follows) or
-    ``"explore"`` (the default; :func:`orbit_search`: every seed above, both directions); past_fold: m/s, the targeted
-    search stops once the branch has turned and risen this far above the lowest speed it reached (so that
-    a pair of folds close together is not taken for the last one); confirm_dv: m/s, and confirm_time: s,
-    the run from the stable orbit next to the fold at the fold's speed minus confirm_dv that must die out
-    (below the fold no orbit of this branch exists; the run shows the motion does not settle on another
-    one nearby).
-    """
-
-    shooting: ShootingOptions = field(default_factory=ShootingOptions)
-    ds: float = 0.3
-    ds_min: float = 0.01
-    ds_max: float = 1.5
-    max_dv: float = 3.0
-    max_points: int = 60
-    v_min: float | None = None
-    v_max: float | None = None
-    min_amplitude: float = 5e-5
-    fold_tol: float = 1e-3
-    seed_speeds: tuple[float, ...] = ()
-    seed_amplitudes: tuple[float, ...] = (4.5e-3,)
-    seed_time: float = 4.0
-    decay_threshold: float = 1e-4
-    hopf_speeds: tuple[float, ...] = ()
-    hopf_amplitude: float = 1e-4
-    max_switches: int = 4
-    search: str = "explore"
-    multipliers_every: int = 4
-    past_fold: float = 1.0
-    confirm_dv: float = 0.5
-    confirm_time: float = 20.0
-
-    def __post_init__(self) -> None:
-        if not 0 < self.ds_min <= self.ds <= self.ds_max:
-            raise ValueError(f"need 0 < ds_min <= ds <= ds_max, got {self.ds_min}, {self.ds}, {self.ds_max}")
-        if self.max_dv <= 0:
-            raise ValueError(f"max_dv must be positive (m/s), got {self.max_dv}")
-        if self.seed_time <= 0:
-            raise ValueError(f"seed_time must be positive (s), got {self.seed_time}")
-        if any(v <= 0 for v in self.seed_speeds):
-            raise ValueError(f"seed_speeds must be positive (m/s), got {self.seed_speeds}")
-        if self.min_amplitude <= 0 or self.fold_tol <= 0:
-            raise ValueError("min_amplitude (m) and fold_tol (m/s) must be positive")
-        if self.max_switches < 0:
-            raise ValueError(f"max_switches must be >= 0, got {self.max_switches}")
-        if not (isinstance(self.multipliers_every, int) and self.multipliers_every >= 1):
-            raise ValueError(f"multipliers_every must be a whole number >= 1 (orbits), got {self.multipliers_every!r}")
-        if self.search not in SEARCHES:
-            raise ValueError(f"search must be one of {SEARCHES}, got {self.search!r}")
-        for name, unit in (("past_fold", "m/s"), ("confirm_dv", "m/s"), ("confirm_time", "s")):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be positive ({unit}), got {getattr(self, name)}")
-        if any(v <= 0 for v in self.hopf_speeds) or not self.hopf_amplitude > 0:
-            raise ValueError(f"hopf_speeds (m/s) and hopf_amplitude (m) must be positive, got {self.hopf_speeds}, "
-                             f"{self.hopf_amplitude}")
 
 
 @dataclass

@@ -13,148 +13,16 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from .. import __version__
 from ..engine import Model, simulate
-from ..engine.solve import REFERENCE_STEP, SOLVERS
+from ..options import OPTION_UNITS, RAMP_REFINE, REFERENCE_STEP, SOLVERS, CriticalSpeedOptions  # noqa: F401 - re-exported
 
 SUSTAIN_FRACTION = 0.5  # of its amplitude a hunting run must keep over t_sustain
-
-RAMP_REFINE = ("hold", "extrapolate")
-
-
-#: the unit of every numeric option of :class:`CriticalSpeedOptions` (for messages)
-OPTION_UNITS = {"resolution": "m/s", "speed_step": "m/s", "t_run": "s", "decay_threshold": "m",
-                "steady_tolerance": "relative", "confirm_runs": "runs", "t_sustain": "s", "rtol": "relative",
-                "atol": "m", "disturbance": "m", "max_extensions": "runs", "v_min": "m/s", "step": "s",
-                "step_tolerance": "relative", "ramp_record": "m/s"}
-
-
-@dataclass(frozen=True)
-class CriticalSpeedOptions:
-    """Options with their units (documented defaults).
-
-    resolution: m/s (bisection width); speed_step: m/s (coarse continuation and sweep step);
-    t_run: s per run; decay_threshold: m; steady_tolerance: the relative change of amplitude
-    between the last two quarters of a run that still counts as a sustained oscillation (see
-    :func:`classify`); confirm_runs: further runs that must keep a hunting amplitude within
-    ``steady_tolerance`` of the run before (0: one run decides; 1 also compares whole runs, t_run
-    apart, and so tells 4 times slower decays from a limit cycle); t_sustain: s, the simulated time
-    over which a run classified as hunting is continued and must keep at least half its amplitude
-    (0: off); near a fold of the periodic branch the motion lingers for a while before it collapses
-    (lingering times grow as (v_fold - V)^(-1/2)), and runs shorter than that lingering count such
-    speeds as hunting; rtol, atol: integrator
-    tolerances; ramp_rates: m/s^2 (negative); disturbance: m (lateral displacement of every body
-    for sweeps and the first run);
-    ramp_refine: ``"hold"`` or ``"extrapolate"`` (see the module docstring); ramp_record: m/s, the
-    speed interval at which a ramp's states are kept for the holds;
-    max_extensions: how often a run that is still growing or decaying is extended; v_min: m/s, the
-    lowest speed searched; extended: sweep with more initial conditions; solver: ``"dopri5"``
-    (adaptive, rtol/atol) or ``"implicit"`` (generalized-alpha with the fixed step ``step``, s; see
-    :func:`railmbs.engine.simulate`); ``step`` defaults to 0.01 s (DOPRI5's step cap) and 2.5e-4 s
-    (implicit, the step validated on the Cooperrider truck); ``step="auto"`` (implicit only): the
-    search first picks the largest of 2, 1 and 0.5 ms whose hunting envelope and frequency at the
-    start speed stay within ``step_tolerance`` (relative) of 2.5e-4 s
-    (:func:`railmbs.engine.choose_implicit_step`) and records the choice in the result; a run that
-    derails or fails at the chosen step is repeated at 2.5e-4 s, that outcome counts and the rest of
-    the search runs at 2.5e-4 s (a check on
-    the settled motion at one speed does not cover the flange impacts of a start from the
-    disturbance: measured on the Manchester bogie at R = 900 m, 91.47 m/s, the 2 ms start run left
-    the table where 0.25 ms did not).
-    """
-
-    resolution: float = 0.1
-    speed_step: float = 5.0
-    t_run: float = 4.0
-    decay_threshold: float = 1e-4
-    steady_tolerance: float = 0.05
-    confirm_runs: int = 0
-    t_sustain: float = 0.0
-    rtol: float = 1e-6
-    atol: float = 1e-8
-    ramp_rates: tuple[float, ...] = (-2.0, -1.0)
-    ramp_refine: str = "hold"
-    ramp_record: float = 0.25
-    disturbance: float = 4.5e-3
-    max_extensions: int = 2
-    v_min: float = 5.0
-    extended: bool = False
-    solver: str = "dopri5"
-    step: float | str | None = None
-    step_tolerance: float = 0.005
-
-    def __post_init__(self) -> None:
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if f.name in OPTION_UNITS and not (isinstance(value, int | float) and not isinstance(value, bool)):
-                if f.name == "step" and (value is None or isinstance(value, str)):
-                    continue
-                whole = isinstance(f.default, int) and not isinstance(f.default, bool)
-                kind = "a whole number" if whole else "a number"
-                raise ValueError(f"{f.name} must be {kind} ({OPTION_UNITS[f.name]}), got {value!r}")
-        for name in ("confirm_runs", "max_extensions"):
-            if not isinstance(getattr(self, name), int):
-                raise ValueError(f"{name} must be a whole number (runs), got {getattr(self, name)!r}")
-        if not isinstance(self.extended, bool):
-            raise ValueError(f"extended must be true or false, got {self.extended!r}")
-        if not (isinstance(self.ramp_rates, tuple | list)
-                and all(isinstance(r, int | float) and not isinstance(r, bool) for r in self.ramp_rates)):
-            raise ValueError(f"ramp_rates must be a list of decelerations (m/s^2), got {self.ramp_rates!r}")
-        object.__setattr__(self, "ramp_rates", tuple(self.ramp_rates))
-        if not (math.isfinite(self.v_min) and self.v_min > 0):
-            raise ValueError(f"v_min must be positive (m/s), got {self.v_min}")
-        if self.resolution <= 0:
-            raise ValueError(f"resolution must be positive (m/s), got {self.resolution}")
-        if self.speed_step <= 0:
-            raise ValueError(f"speed_step must be positive (m/s), got {self.speed_step}")
-        if self.confirm_runs < 0 or self.confirm_runs > self.max_extensions:
-            raise ValueError(f"confirm_runs must lie in [0, max_extensions = {self.max_extensions}], "
-                             f"got {self.confirm_runs}")
-        if not 0 < self.steady_tolerance < 1:
-            raise ValueError(f"steady_tolerance must lie in (0, 1) (relative), got {self.steady_tolerance}")
-        if not self.decay_threshold > 0:
-            raise ValueError(f"decay_threshold must be positive (m), got {self.decay_threshold}")
-        if self.t_sustain < 0:
-            raise ValueError(f"t_sustain must be zero or positive (s), got {self.t_sustain}")
-        if self.t_run <= 0:
-            raise ValueError(f"t_run must be positive (s), got {self.t_run}")
-        if not (math.isfinite(self.disturbance) and self.disturbance != 0):
-            raise ValueError(f"disturbance must be a nonzero lateral displacement (m; either sign), got "
-                             f"{self.disturbance}")
-        if self.solver not in SOLVERS:
-            raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
-        if isinstance(self.step, str):
-            if self.step != "auto":
-                raise ValueError(f"step must be a positive number (s), None or 'auto', got {self.step!r}")
-            if self.solver != "implicit":
-                raise ValueError("step='auto' chooses the implicit solver's fixed step; it needs solver='implicit'")
-        elif self.step is not None and self.step <= 0:
-            raise ValueError(f"step must be positive (s), got {self.step}")
-        if not 0 < self.step_tolerance < 1:
-            raise ValueError(f"step_tolerance must lie in (0, 1) (relative), got {self.step_tolerance}")
-        if self.ramp_refine not in RAMP_REFINE:
-            raise ValueError(f"ramp_refine must be one of {RAMP_REFINE}, got {self.ramp_refine!r}")
-        if self.ramp_record <= 0:
-            raise ValueError(f"ramp_record must be positive (m/s), got {self.ramp_record}")
-        least = 2 if self.ramp_refine == "extrapolate" else 1
-        if len(self.ramp_rates) < least or len(set(self.ramp_rates)) != len(self.ramp_rates):
-            raise ValueError(f"ramp_rates needs at least {least} different deceleration(s) (m/s^2) for "
-                             f"ramp_refine={self.ramp_refine!r}, got {self.ramp_rates}")
-        if any(r >= 0 for r in self.ramp_rates):
-            raise ValueError(f"ramp_rates must be negative decelerations (m/s^2), got {self.ramp_rates}")
-
-
-    def integrator(self) -> dict:
-        """Keyword arguments of :func:`simulate` for one run."""
-        if self.step == "auto":
-            raise ValueError("step='auto' must be resolved by the search before runs (nonlinear_critical_speed)")
-        return {"rtol": self.rtol, "atol": self.atol, "output_step": 0.005, "solver": self.solver,
-                "max_step": self.step or (REFERENCE_STEP if self.solver == "implicit" else 0.01)}
-
 
 @dataclass
 class CriticalSpeedResult:

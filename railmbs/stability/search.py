@@ -6,16 +6,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from types import MappingProxyType
 
 from ..engine.derailment import NADAL_LIMIT
 from ..engine.model import Model
-from ..engine.solve import REFERENCE_STEP
+from ..options import SEARCH_DEFAULTS, CriticalSpeedOptions, ShootingOptions
 from .linear import DERAILMENT_TOL, LinearStabilityResult, linear_critical_speed
 from .nonlinear import nonlinear_critical_speed
 from .orbit import orbit_options_from
-from .runs import CriticalSpeedOptions, CriticalSpeedResult
-from .shooting import ShootingOptions
+from .runs import CriticalSpeedResult
 
 
 def start_speed(lin: LinearStabilityResult, v_max: float, v_start: float | None = None) -> tuple[float | None, str]:
@@ -45,13 +43,6 @@ def start_speed(lin: LinearStabilityResult, v_max: float, v_start: float | None 
     if math.isfinite(v_lin):
         return min(1.05 * v_lin, v_max), ""
     return None, ""
-
-
-#: the search's options besides the CriticalSpeedOptions fields, with their defaults (v_max, v_start m/s;
-#: neutral 1/s; orbit_step s; seed_speeds m/s): the one source of critical_speeds' keywords, the
-#: command line's defaults and the study specs' extra options
-SEARCH_DEFAULTS = MappingProxyType({"v_max": 160.0, "v_start": None, "neutral": 1e-5, "orbit_step": REFERENCE_STEP,
-                                    "hopf": True, "seed_speeds": ()})
 
 
 def linear_scan(model: Model, v_min: float, v_max: float, neutral: float = SEARCH_DEFAULTS["neutral"],

@@ -20,9 +20,9 @@ from pathlib import Path
 import pandas as pd
 
 from .. import __version__
+from ..options import SEARCH_DEFAULTS
 from ..parallel import Executor, open_executor
 from ..revision import code_revision
-from ..stability.search import SEARCH_DEFAULTS
 from .spec import LINEAR, StudyPoint, StudySpec, spec_dict
 from .store import PointStore
 
@@ -40,7 +40,7 @@ def compute_point(point: StudyPoint) -> dict:
     import exudyn
 
     from ..engine import assemble
-    from ..stability.runs import CriticalSpeedOptions
+    from ..options import CriticalSpeedOptions
     from ..stability.search import critical_speeds
     from ..track import parse_track
     from ..vehicle.loader import load_vehicle

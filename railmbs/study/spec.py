@@ -38,9 +38,8 @@ from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 from .. import __version__
+from ..options import SEARCH_DEFAULTS, CriticalSpeedOptions
 from ..stability.nonlinear import METHODS
-from ..stability.runs import CriticalSpeedOptions
-from ..stability.search import SEARCH_DEFAULTS
 from ..track.route import H_MAX, CircularCurve, RouteError, balance_speed, balance_superelevation, parse_track
 
 #: radii (m) of the five-objects study (../shared/references/critical_speeds.md §3)
