@@ -3,7 +3,8 @@
 The only package of railmbs that imports Exudyn.
 """
 
-from .model import Model, assemble
+from .assemble import assemble
+from .model import Model
 from .solve import LinearModel, Trajectory, accelerations, linearise, simulate, static_equilibrium, steady_state
 from .stepsize import StepChoice, choose_implicit_step
 from .wheelrail import ContactState, SpeedProgram, WheelRailElement

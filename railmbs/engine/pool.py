@@ -46,7 +46,7 @@ def model_payload(model: Model) -> bytes:
 def worker_model(payload: bytes) -> Model:
     """The model of ``payload`` (see :func:`model_payload`), assembled in this process on first use
     and kept for later calls."""
-    from .model import assemble
+    from .assemble import assemble
 
     key = hashlib.sha1(payload).hexdigest()
     if key in _MODELS:
