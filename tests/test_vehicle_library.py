@@ -223,3 +223,23 @@ def test_manchester_bogie_hunts_above_and_decays_below_its_v_n():
 @pytest.mark.validation
 def test_y25_bogie_hunts_above_and_decays_below_its_v_n():
     _hunts_above_decays_below("freight:y25_bogie", 100.0)
+
+
+def test_bogie_subsystem_places_names_and_orders_its_parts():
+    """The builders' bogie template: two copies of the prototype wheelset at the centre +- the half
+    wheelbase, named from the pattern, and the vehicle file's elements per wheel, per wheelset and per
+    side in that order (the Cooperrider, Manchester and freight builders made with it give the same
+    bodies and elements as their hand-written loops did: checked field by field for ten variants)."""
+    from railmbs.vehicle import SpecError, Wheelset, bogie_subsystem
+
+    proto = Wheelset("w", 1000.0, (600.0, 80.0, 600.0), (0.0, 0.0, 0.45), r0=0.45)
+    ws, el = bogie_subsystem(proto, 1.25, 10.0, "b {} wheelset", per_wheel=lambda w, side, s: [(w.name, side, s)],
+                             per_wheelset=lambda w: [w.name], per_side=lambda side, s: [side])
+    assert [w.name for w in ws] == ["b leading wheelset", "b trailing wheelset"]
+    assert [w.position for w in ws] == [(11.25, 0.0, 0.45), (8.75, 0.0, 0.45)]
+    assert ws[0].mass == proto.mass and ws[1].free == proto.free
+    lead, trail = (w.name for w in ws)
+    assert el == [(lead, "left", 1.0), (lead, "right", -1.0), lead, (trail, "left", 1.0), (trail, "right", -1.0), trail,
+                  "left", "right"]
+    with pytest.raises(SpecError, match="half_wheelbase"):
+        bogie_subsystem(proto, 0.0)

@@ -46,6 +46,7 @@ from railmbs.vehicle import (
     TableContact,
     VehicleSpec,
     Wheelset,
+    bogie_subsystem,
     restrained_wheelset,
     two_axle_bogie,
 )
@@ -144,25 +145,25 @@ def _truck_elements(tag: str, x_frame: float, upper: str, d_vertical: float = D4
         raise ValueError(f"primary_vertical_damping must be zero or positive (N s/m), got {d_vertical}")
     frame = BogieFrame(f"{tag} frame", M_FRAME, I_FRAME, (x_frame, 0.0, Z_FRAME),
                        free=("y", "z", "roll", "pitch", "yaw"))
-    wheelsets, elements = [], []
-    for sigma, wtag in ((1.0, "leading"), (-1.0, "trailing")):
-        xw = x_frame + sigma * U2
-        ws = Wheelset(f"{tag} {wtag} wheelset", M_WS, I_WS, (xw, 0.0, R0), free=("y", "z", "roll", "pitch", "yaw"),
-                      r0=R0, gyroscopic_inertia=gyro)
-        wheelsets.append(ws)
-        for side, s in (("left", 1.0), ("right", -1.0)):
-            elements += [
-                SpringDamper(f"{ws.name} primary lateral {side}", ws.name, frame.name, (xw, s * A_LAT, R0),
-                             (xw, s * (A_LAT + L1), R0), stiffness=(0.0, k1, 0.0), damping=(0.0, D5, 0.0)),
-                SpringDamper(f"{ws.name} primary vertical {side}", ws.name, frame.name, (xw, s * S1, R0),
-                             (xw, s * S1, Z_FRAME + V1), stiffness=(0.0, 0.0, K3), damping=(0.0, 0.0, d_vertical),
-                             preload=(0.0, 0.0, F_PRIM)),
-                SpringDamper(f"{ws.name} primary longitudinal {side}", ws.name, frame.name, (xw, s * S1, R0),
-                             (x_frame + sigma * X1, s * S1, R0), stiffness=(k2, 0.0, 0.0), damping=(D3, 0.0, 0.0)),
-            ]
-    for side, s in (("left", 1.0), ("right", -1.0)):
+    proto = Wheelset("wheelset", M_WS, I_WS, (0.0, 0.0, R0), free=("y", "z", "roll", "pitch", "yaw"), r0=R0,
+                     gyroscopic_inertia=gyro)
+
+    def primary(ws, side, s):
+        xw = ws.position[0]
+        sigma = 1.0 if xw > x_frame else -1.0
+        return [
+            SpringDamper(f"{ws.name} primary lateral {side}", ws.name, frame.name, (xw, s * A_LAT, R0),
+                         (xw, s * (A_LAT + L1), R0), stiffness=(0.0, k1, 0.0), damping=(0.0, D5, 0.0)),
+            SpringDamper(f"{ws.name} primary vertical {side}", ws.name, frame.name, (xw, s * S1, R0),
+                         (xw, s * S1, Z_FRAME + V1), stiffness=(0.0, 0.0, K3), damping=(0.0, 0.0, d_vertical),
+                         preload=(0.0, 0.0, F_PRIM)),
+            SpringDamper(f"{ws.name} primary longitudinal {side}", ws.name, frame.name, (xw, s * S1, R0),
+                         (x_frame + sigma * X1, s * S1, R0), stiffness=(k2, 0.0, 0.0), damping=(D3, 0.0, 0.0)),
+        ]
+
+    def secondary(side, s):
         z_lat = Z_FRAME + S2  # 1.1596 m
-        elements += [
+        return [
             SpringDamper(f"{tag} secondary lateral {side}", frame.name, upper, (x_frame, s * (A_LAT + L1 + L2), z_lat),
                          (x_frame, s * (A_LAT + L1 + L2 + L3), z_lat), stiffness=(0.0, K4, 0.0),
                          damping=(0.0, D2, 0.0)),
@@ -174,6 +175,9 @@ def _truck_elements(tag: str, x_frame: float, upper: str, d_vertical: float = D4
                          (x_frame + (1 if x_frame >= 0 else -1) * S4, s * (A_LAT + L1 + L2 + L3 / 2), Z_FRAME),
                          stiffness=(K6, 0.0, 0.0), damping=(d6, 0.0, 0.0)),
         ]
+
+    wheelsets, elements = bogie_subsystem(proto, U2, x_frame, f"{tag} {{}} wheelset", per_wheel=primary,
+                                          per_side=secondary)
     return frame, wheelsets, elements
 
 

@@ -91,6 +91,7 @@ from railmbs.vehicle import (
     SpringDamper,
     VehicleSpec,
     Wheelset,
+    bogie_subsystem,
 )
 
 G_ACC = 9.81
@@ -145,24 +146,23 @@ def y25_bogie(laden: bool = True, friction: bool = True, lock_yaw: bool = False,
     kz, cz = Y25_KZ[laden], Y25_CZ[laden]
     # the held body sits on the frame's centre bowl: with it held, the frame can only turn in yaw
     frame = BogieFrame("y25 frame", M_FRAME, I_FRAME, (0.0, 0.0, Z_FRAME), free=("yaw",))
-    elements, wheelsets = [], []
-    for sigma, tag in ((1.0, "leading"), (-1.0, "trailing")):
-        xw = sigma * Y25_HALF_WHEELBASE
-        ws = Wheelset(f"y25 {tag} wheelset", m_ws, I_WS, (xw, 0.0, R0), free=("y", "z", "roll", "pitch", "yaw"),
-                      r0=R0)
-        wheelsets.append(ws)
-        for side, s in (("left", 1.0), ("right", -1.0)):
-            p = (xw, s * PRIMARY_SPACING, R0)
-            elements.append(SpringDamper(f"{ws.name} primary {side}", ws.name, frame.name, p,
-                                         stiffness=(Y25_KX, 0.5 * kz, kz),
-                                         damping=(0.0, 0.0, 0.0 if friction else cz), preload=(0.0, 0.0, f_box)))
-            if friction:
-                for axis in ("z", "y"):
-                    elements.append(LoadProportionalFriction(f"{ws.name} Lenoir {axis} {side}", ws.name, frame.name,
-                                                             p, axis, lenoir, f_box, kz))
-        if lock_yaw:
-            elements.append(SpringDamper(f"{ws.name} yaw lock", ws.name, frame.name, (xw, 0.0, R0),
-                                         rot_stiffness=(0.0, 0.0, YAW_LOCK)))
+    proto = Wheelset("wheelset", m_ws, I_WS, (0.0, 0.0, R0), free=("y", "z", "roll", "pitch", "yaw"), r0=R0)
+
+    def primary(ws, side, s):
+        p = (ws.position[0], s * PRIMARY_SPACING, R0)
+        out = [SpringDamper(f"{ws.name} primary {side}", ws.name, frame.name, p, stiffness=(Y25_KX, 0.5 * kz, kz),
+                            damping=(0.0, 0.0, 0.0 if friction else cz), preload=(0.0, 0.0, f_box))]
+        if friction:
+            out += [LoadProportionalFriction(f"{ws.name} Lenoir {axis} {side}", ws.name, frame.name, p, axis, lenoir,
+                                             f_box, kz) for axis in ("z", "y")]
+        return out
+
+    def yaw_lock(ws):
+        return [SpringDamper(f"{ws.name} yaw lock", ws.name, frame.name, (ws.position[0], 0.0, R0),
+                             rot_stiffness=(0.0, 0.0, YAW_LOCK))] if lock_yaw else []
+
+    wheelsets, elements = bogie_subsystem(proto, Y25_HALF_WHEELBASE, 0.0, "y25 {} wheelset", per_wheel=primary,
+                                          per_wheelset=yaw_lock)
     elements.append(SpringDamper("y25 side bearers", "ground", frame.name, (0.0, 0.0, Z_FRAME),
                                  rot_damping=(0.0, 0.0, PIVOT_CYAW)))
     wheel_load = 2 * axle * G_ACC / 4
@@ -195,20 +195,17 @@ def two_axle_wagon(laden: bool = True, link_length: float = LINK_LENGTH, leaf_fr
     w_spring = m_body * G_ACC / 4  # N per spring
     k_link = w_spring / link_length
     kz = LEAF_KZ[laden]
-    elements, wheelsets = [], []
-    for sigma, tag in ((1.0, "leading"), (-1.0, "trailing")):
-        xw = sigma * WAGON_HALF_WHEELBASE
-        ws = Wheelset(f"{tag} wheelset", M_WS, I_WS, (xw, 0.0, R0), free=("y", "z", "roll", "pitch", "yaw"), r0=R0)
-        wheelsets.append(ws)
-        for side, s in (("left", 1.0), ("right", -1.0)):
-            p = (xw, s * WAGON_SPACING, R0)
-            elements.append(SpringDamper(f"{ws.name} suspension {side}", ws.name, body.name, p,
-                                         stiffness=(k_link, k_link, kz), damping=(WAGON_C, WAGON_C, 0.0),
-                                         preload=(0.0, 0.0, w_spring)))
-            for axis, coef in (("z", leaf_friction), ("y", link_friction), ("x", link_friction)):
-                if coef:
-                    elements.append(LoadProportionalFriction(f"{ws.name} friction {axis} {side}", ws.name, body.name,
-                                                             p, axis, coef, w_spring, kz))
+    proto = Wheelset("wheelset", M_WS, I_WS, (0.0, 0.0, R0), free=("y", "z", "roll", "pitch", "yaw"), r0=R0)
+
+    def suspension(ws, side, s):
+        p = (ws.position[0], s * WAGON_SPACING, R0)
+        out = [SpringDamper(f"{ws.name} suspension {side}", ws.name, body.name, p, stiffness=(k_link, k_link, kz),
+                            damping=(WAGON_C, WAGON_C, 0.0), preload=(0.0, 0.0, w_spring))]
+        return out + [LoadProportionalFriction(f"{ws.name} friction {axis} {side}", ws.name, body.name, p, axis, coef,
+                                               w_spring, kz)
+                      for axis, coef in (("z", leaf_friction), ("y", link_friction), ("x", link_friction)) if coef]
+
+    wheelsets, elements = bogie_subsystem(proto, WAGON_HALF_WHEELBASE, 0.0, "{} wheelset", per_wheel=suspension)
     state = "laden" if laden else "tare"
     return VehicleSpec(f"two-axle wagon ({state})", (body, *wheelsets), tuple(elements),
                        table_contact(table_dy, NU, contact_damping, fade),

@@ -84,6 +84,7 @@ from railmbs.vehicle import (
     TabulatedStop,
     VehicleSpec,
     Wheelset,
+    bogie_subsystem,
 )
 
 G_ACC = 9.81  # m/s^2
@@ -140,22 +141,21 @@ def _bogie(tag: str, x_frame: float, upper: str, half_wheelbase: float, primary_
     """Frame, wheelsets and elements of one bogie; ``upper`` is the car body's name or ``"ground"``."""
     frame = BogieFrame(f"{tag} frame", M_FRAME, I_FRAME, (x_frame, 0.0, Z_FRAME),
                        free=("y", "z", "roll", "pitch", "yaw"))
-    wheelsets, elements = [], []
-    for sigma, wtag in ((1.0, "leading"), (-1.0, "trailing")):
-        xw = x_frame + sigma * half_wheelbase
-        ws = Wheelset(f"{tag} {wtag} wheelset", M_WS, I_WS, (xw, 0.0, R0), free=("y", "z", "roll", "pitch", "yaw"),
-                      r0=R0)
-        wheelsets.append(ws)
-        for side, s in (("left", 1.0), ("right", -1.0)):
-            elements.append(SpringDamper(f"{ws.name} primary {side}", ws.name, frame.name,
-                                         (xw, s * PRIMARY_SPACING, R0), stiffness=primary_k, damping=PRIMARY_C,
-                                         preload=(0.0, 0.0, F_PRIMARY)))
-    for side, s in (("left", 1.0), ("right", -1.0)):
+    proto = Wheelset("wheelset", M_WS, I_WS, (0.0, 0.0, R0), free=("y", "z", "roll", "pitch", "yaw"), r0=R0)
+
+    def primary(ws, side, s):
+        point = (ws.position[0], s * PRIMARY_SPACING, R0)
+        return [SpringDamper(f"{ws.name} primary {side}", ws.name, frame.name, point, stiffness=primary_k,
+                             damping=PRIMARY_C, preload=(0.0, 0.0, F_PRIMARY))]
+
+    def secondary(side, s):
         # body_a is the upper body (or the held body), body_b the frame: forces reported on the frame
-        elements.append(SpringDamper(f"{tag} secondary {side}", upper, frame.name,
-                                     (x_frame, s * SECONDARY_SPACING, h_upper),
-                                     (x_frame, s * SECONDARY_SPACING, h_lower), stiffness=SECONDARY_K,
-                                     damping=secondary_c, preload=(0.0, 0.0, -F_SECONDARY)))
+        return [SpringDamper(f"{tag} secondary {side}", upper, frame.name, (x_frame, s * SECONDARY_SPACING, h_upper),
+                             (x_frame, s * SECONDARY_SPACING, h_lower), stiffness=SECONDARY_K, damping=secondary_c,
+                             preload=(0.0, 0.0, -F_SECONDARY))]
+
+    wheelsets, elements = bogie_subsystem(proto, half_wheelbase, x_frame, f"{tag} {{}} wheelset", per_wheel=primary,
+                                          per_side=secondary)
     elements.append(SpringDamper(f"{tag} anti-roll bar and secondary yaw stiffness", upper, frame.name,
                                  (x_frame, 0.0, Z_FRAME), rot_stiffness=(ANTI_ROLL_K, 0.0, SECONDARY_YAW_K)))
     elements.append(TabulatedStop(f"{tag} lateral bump stop", upper, frame.name, (x_frame, 0.0, h_upper), "y",

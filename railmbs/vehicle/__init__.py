@@ -1,6 +1,14 @@
 """Vehicle specs (frozen dataclasses) and builders for the usual topologies."""
 
-from .builder import four_axle_car, primary_suspension, restrained_wheelset, two_axle_bogie, two_axle_car
+from .builder import (
+    WHEEL_SIDES,
+    bogie_subsystem,
+    four_axle_car,
+    primary_suspension,
+    restrained_wheelset,
+    two_axle_bogie,
+    two_axle_car,
+)
 from .specs import (
     COORDINATES,
     GROUND,
@@ -23,8 +31,8 @@ from .specs import (
 )
 
 __all__ = [
-    "COORDINATES", "GROUND", "BogieFrame", "BumpStop", "CarBody", "ConicalContact", "CreepLawSpec",
+    "COORDINATES", "GROUND", "WHEEL_SIDES", "BogieFrame", "BumpStop", "CarBody", "ConicalContact", "CreepLawSpec",
     "DryFrictionDamper", "LinearCreep", "LoadProportionalFriction", "RigidBodySpec", "SpecError", "SpringDamper",
-    "TableContact", "TabulatedStop", "VehicleSpec", "Wheelset", "YawDamper", "four_axle_car", "primary_suspension",
-    "restrained_wheelset", "two_axle_bogie", "two_axle_car",
+    "TableContact", "TabulatedStop", "VehicleSpec", "Wheelset", "YawDamper", "bogie_subsystem", "four_axle_car",
+    "primary_suspension", "restrained_wheelset", "two_axle_bogie", "two_axle_car",
 ]

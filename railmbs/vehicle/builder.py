@@ -10,6 +10,34 @@ from dataclasses import replace
 
 from .specs import GROUND, BogieFrame, CarBody, SpecError, SpringDamper, VehicleSpec, Wheelset, YawDamper
 
+WHEEL_SIDES = (("left", 1.0), ("right", -1.0))  # a wheel's side and the sign of its y
+
+
+def bogie_subsystem(wheelset: Wheelset, half_wheelbase: float, x_centre: float = 0.0, names: str = "{} wheelset",
+                    per_wheel=None, per_wheelset=None, per_side=None) -> tuple[list[Wheelset], list]:
+    """The running gear of a bogie or of a two-axle vehicle, a template for the builders (the data stay
+    in the vehicle file): the leading wheelset at x = ``x_centre`` + ``half_wheelbase`` (m) and the
+    trailing one at ``x_centre`` - ``half_wheelbase``, copies of the prototype ``wheelset`` (its mass,
+    inertia, height, free coordinates, radii) named ``names.format("leading")`` and
+    ``names.format("trailing")``, and the suspension elements the vehicle file's functions make:
+    ``per_wheel(ws, side, s)`` those of one wheel (``side`` "left"/"right", ``s`` the sign of its y),
+    ``per_wheelset(ws)`` further ones of a wheelset after its wheels', ``per_side(side, s)`` those of
+    one side of the frame after both wheelsets'. Returns (wheelsets, elements) in that order."""
+    if not half_wheelbase > 0:
+        raise SpecError(f"half_wheelbase must be positive (m), got {half_wheelbase}")
+    wheelsets, elements = [], []
+    for sigma, tag in ((1.0, "leading"), (-1.0, "trailing")):
+        ws = replace(wheelset, name=names.format(tag),
+                     position=(x_centre + sigma * half_wheelbase, 0.0, wheelset.position[2]))
+        wheelsets.append(ws)
+        for side, s in WHEEL_SIDES if per_wheel is not None else ():
+            elements += list(per_wheel(ws, side, s))
+        if per_wheelset is not None:
+            elements += list(per_wheelset(ws))
+    for side, s in WHEEL_SIDES if per_side is not None else ():
+        elements += list(per_side(side, s))
+    return wheelsets, elements
+
 
 def restrained_wheelset(wheelset: Wheelset, contact, creep, *, ky: float = 0.0, kpsi: float = 0.0, cy: float = 0.0,
                         cpsi: float = 0.0, normal: str = "kinematic", wheel_load: float | None = None,
