@@ -103,14 +103,49 @@ def summary(table) -> str:
     return "\n".join(lines)
 
 
-def _progress_bar(desc: str):
+class _LogBar:
+    """Progress for a log file (standard error not a terminal): one line per update, where a tqdm bar
+    would write its redraws into one endless line."""
+
+    def __init__(self, desc: str, unit: str, total: int | None = None):
+        import time
+
+        self.desc, self.unit, self.total, self.n, self.postfix = desc, unit.strip(), total, 0, ""
+        self._clock, self._t0 = time.monotonic, time.monotonic()
+
+    def set_postfix_str(self, text: str) -> None:
+        self.postfix = text
+
+    def update(self, k: int = 1) -> None:
+        self.n += k
+        self.refresh()
+
+    def refresh(self) -> None:
+        count = f"{self.n}/{self.total}" if self.total else f"{self.n}"
+        tail = f": {self.postfix}" if self.postfix else ""
+        print(f"{self.desc}: {count} {self.unit} [{self._clock() - self._t0:.0f} s]{tail}", file=sys.stderr,
+              flush=True)
+
+    def close(self) -> None:
+        pass
+
+
+def _bar(desc: str, unit: str, **kw):
+    """A tqdm bar on a terminal, a :class:`_LogBar` otherwise."""
+    if not sys.stderr.isatty():
+        return _LogBar(desc, unit, kw.get("total"))
     from tqdm import tqdm
 
+    return tqdm(desc=desc, unit=unit, **kw)
+
+
+def _progress_bar(desc: str):
     # the orbit method calls back once per orbit (each of many runs), the others once per run
-    bar = tqdm(desc=desc, unit="orbit" if desc == "orbit" else "run", leave=True)
+    bar = _bar(desc, "orbit" if desc == "orbit" else "run", leave=True)
 
     def update(v, state, amp):
-        bar.set_postfix_str(f"V {v:.2f} m/s: {state}, {amp * 1e3:.2f} mm" if amp == amp else f"V {v:.2f}: {state}")
+        bar.set_postfix_str(f"V {v:.2f} m/s: {state}, {amp * 1e3:.2f} mm" if amp == amp
+                            else f"V {v:.2f} m/s: {state}")
         bar.update(1)
 
     return bar, update
@@ -472,7 +507,6 @@ def study(
 ) -> None:
     """Critical speeds over a grid of vehicles x tracks x methods x parameters; resumable (a restart
     computes only the missing points)."""
-    from tqdm import tqdm
 
     from .study import StoreBusy, StudyError, load_study, run_study
 
@@ -484,7 +518,7 @@ def study(
     target = _out_dir(out if out is not None else spec.parent / spec.stem)
     n = len(sp.points())
     typer.echo(f"railmbs {__version__}: study {sp.name!r}, {n} point(s), results in {target}")
-    bar = tqdm(total=n, unit="point", desc=sp.name)
+    bar = _bar(sp.name, "point", total=n)
     update = _bar_update(bar)
     try:
         res = run_study(sp, target, executor=executor, workers=workers, scheduler=scheduler, progress=update,
@@ -526,7 +560,6 @@ def uq_command(
 ) -> None:
     """Uncertainty of a critical speed: Monte Carlo, Latin hypercube, polynomial chaos or Saltelli
     over uncertain builder parameters; evaluations are stored, so a restart computes only what is missing."""
-    from tqdm import tqdm
 
     from .study import StoreBusy
     from .uq import UncertaintyError, load_uq, run_uq
@@ -540,8 +573,7 @@ def uq_command(
     typer.echo(f"railmbs {__version__}: UQ {sp.name!r} ({sp.method}, {sp.quantity} of {sp.target} on {sp.track} "
                f"by {sp.search}); {len(sp.parameters)} uncertain parameter(s); results in {target}")
     # the number of evaluations is known only once the method has drawn its samples (chaos: per order)
-    bar = tqdm(unit=" evaluations", desc=sp.name, bar_format="{desc}: {n_fmt}/{total_fmt} evaluations "
-               "[{elapsed}{postfix}]")
+    bar = _bar(sp.name, " evaluations", bar_format="{desc}: {n_fmt}/{total_fmt} evaluations [{elapsed}{postfix}]")
     update = _bar_update(bar)
     try:
         res = run_uq(sp, target, executor=executor, workers=workers, scheduler=scheduler, progress=update,

@@ -1,3 +1,6 @@
+import re
+import sys
+
 import numpy as np
 import pytest
 from typer.testing import CliRunner
@@ -274,3 +277,20 @@ def test_open_executor_names_an_unreachable_scheduler():
             "except SchedulerUnreachable as exc:\n    print('raised:', exc)\n")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert "raised: no dask scheduler at 'tcp://127.0.0.1:1' within 1 s" in res.stdout, res.stdout + res.stderr
+
+
+def test_progress_in_a_log_file_is_one_line_per_run(tmp_path):
+    """Standard error redirected to a file (a batch job's log): the search's progress comes as one line
+    per run, each with its count, elapsed time, speed in m/s and state, not as one endless line of
+    tqdm redraws joined by carriage returns."""
+    import subprocess
+
+    log = tmp_path / "log.txt"
+    with log.open("w") as err:
+        done = subprocess.run([sys.executable, "-m", "railmbs", "critical", "cooperrider:wickens_a", "--method",
+                               "continuation"], stdout=subprocess.PIPE, stderr=err, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout
+    lines = [ln for ln in log.read_text().splitlines() if ln.startswith("continuation: ")]
+    assert "\r" not in log.read_text() and len(lines) >= 5
+    assert [int(ln.split()[1]) for ln in lines] == list(range(1, len(lines) + 1))
+    assert all(re.search(r"\[\d+ s\]: V \d+\.\d\d m/s: ", ln) for ln in lines)
