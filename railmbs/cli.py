@@ -330,7 +330,8 @@ def critical_summary(name: str, lin, res) -> str:
     lines = [
         "",
         f"  vehicle                 {name}",
-        f"  linear critical speed   {fmt(lin.v_linear)}" + (f", {f:.2f} Hz" if f == f else ""),
+        f"  linear critical speed   {fmt(lin.v_linear)}" + (f", {f:.2f} Hz" if f == f else "")
+        + ("" if lin.v_linear == lin.v_linear else f"  ({lin.message})"),
         f"  nonlinear critical v_n  {fmt(res.v_nonlinear)}  [{res.method}, resolution {res.resolution:g} m/s]",
         *([f"  start derails from     {fmt(res.v_derailment)}"] if res.v_derailment == res.v_derailment else []),
         f"  status                  {res.status}: {res.message}",

@@ -294,3 +294,20 @@ def test_progress_in_a_log_file_is_one_line_per_run(tmp_path):
     assert "\r" not in log.read_text() and len(lines) >= 5
     assert [int(ln.split()[1]) for ln in lines] == list(range(1, len(lines) + 1))
     assert all(re.search(r"\[\d+ s\]: V \d+\.\d\d m/s: ", ln) for ln in lines)
+
+
+def test_a_missing_linear_critical_speed_says_why():
+    """No Hopf point below --v-max: the summary's linear line gives the scan's reason, not a bare dash."""
+    res = CliRunner().invoke(app, ["critical", "cooperrider:wickens_a", "--v-max", "30"])
+    assert res.exit_code == 0, res.output
+    line = next(ln for ln in res.output.splitlines() if "linear critical speed" in ln and "-" in ln)
+    assert "(stable over 5.0-30.0 m/s)" in line
+
+
+def test_branch_listing_says_no_fold_rather_than_none():
+    from railmbs.stability.orbit import Branch, branch_listing
+
+    br = Branch("branch 1", "run at 60.00 m/s")
+    br.points = [type("P", (), {"speed": v})() for v in (60.0, 55.0)]
+    text = branch_listing([br])
+    assert "no fold" in text and "none" not in text

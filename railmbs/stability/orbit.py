@@ -709,10 +709,13 @@ def lowest_stable(branches: list, speed_tol: float = 0.01) -> tuple[float, str, 
 def branch_listing(branches: list, low_end: bool = False) -> str:
     """One line per branch for result messages: seed, orbits, speed range, folds (m/s); ``low_end``: also
     why its low end stopped."""
+    def folds(br) -> str:
+        speeds = ", ".join(f"{f.speed:.3f}" for f in br.folds())
+        return f"folds at {speeds} m/s" if speeds else "no fold"
+
     return "; ".join(f"{br.name} ({br.seed}): {len(br.points)} orbits, {br.speeds.min():.2f}-"
-                     f"{br.speeds.max():.2f} m/s, folds at "
-                     f"{', '.join(f'{f.speed:.3f}' for f in br.folds()) or 'none'} m/s"
-                     + (f" ({br.ends[0]})" if low_end else "") for br in branches)
+                     f"{br.speeds.max():.2f} m/s, {folds(br)}" + (f" ({br.ends[0]})" if low_end else "")
+                     for br in branches)
 
 
 def orbit_search(model: Model, v_start: float, options: OrbitOptions | None = None, observe: str | None = None,
