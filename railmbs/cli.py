@@ -172,13 +172,21 @@ def _load(target: str, params: list[str]):
 
 @app.command("vehicles")
 def vehicles() -> None:
-    """The built-in vehicle library, one line each (use the name as ``railmbs critical NAME``)."""
-    from .vehicle.loader import library
+    """The built-in vehicle library: each vehicle's name (use it as ``railmbs critical NAME``), what it
+    is, and its builder parameters with their defaults (set one with ``--param name=value``; units in
+    the builder's docstring)."""
+    import textwrap
 
-    rows = library()
-    width = max(len(n) for n, _ in rows)
-    for name, doc in rows:
-        typer.echo(f"{name:<{width}}  {doc}")
+    from .vehicle.loader import library_entries
+
+    rows = library_entries()
+    width = max(len(n) for n, _, _ in rows)
+    pad = " " * (width + 2)
+    for name, doc, params in rows:
+        typer.echo(textwrap.fill(doc, 118, initial_indent=f"{name:<{width}}  ", subsequent_indent=pad))
+        if params:
+            typer.echo(textwrap.fill(params, 118, initial_indent=pad + "parameters: ",
+                                     subsequent_indent=pad + "            ", break_on_hyphens=False))
 
 
 #: the defaults of ``railmbs critical``: the options' own (one source, see SEARCH_DEFAULTS)

@@ -311,3 +311,16 @@ def test_branch_listing_says_no_fold_rather_than_none():
     br.points = [type("P", (), {"speed": v})() for v in (60.0, 55.0)]
     text = branch_listing([br])
     assert "no fold" in text and "none" not in text
+
+
+def test_vehicles_lists_whole_descriptions_and_parameters():
+    """`railmbs vehicles`: each builder's first sentence whole (it used to be cut at 110 characters) and
+    its parameters with their defaults, the names `--param` takes."""
+    res = CliRunner().invoke(app, ["vehicles"])
+    assert res.exit_code == 0, res.output
+    text = " ".join(res.output.split())
+    assert "wheelsets and frame free in y and yaw only" in text  # past the old cut
+    assert "..." not in text
+    block = res.output.split("cooperrider:truck", 1)[1].split("cooperrider:car", 1)[0]
+    params = " ".join(block.split("parameters:", 1)[1].split())
+    assert "table='rsgeo'" in params and "fade=0.5" in params and "G=1.43836e+11" in params

@@ -40,14 +40,27 @@ def library_families() -> list[str]:
 
 
 def library() -> list[tuple[str, str]]:
-    """Every built-in vehicle as (``family:name``, first line of its builder's docstring)."""
+    """Every built-in vehicle as (``family:name``, the first sentence of its builder's docstring)."""
+    return [(name, doc) for name, doc, _ in library_entries()]
+
+
+def _shown(value) -> str:
+    """A default as a user would type it: floats to 6 significant digits, strings quoted."""
+    return format(value, ".6g") if isinstance(value, float) else repr(value)
+
+
+def library_entries() -> list[tuple[str, str, str]]:
+    """Every built-in vehicle as (``family:name``, the first sentence of its builder's docstring, its
+    builder parameters with their defaults as ``name=default`` separated by spaces)."""
     out = []
     for fam in library_families():
         mod = importlib.import_module(f"railmbs.vehicles.{fam}")
         for name, fn in getattr(mod, "VEHICLES", {}).items():
             para = " ".join((inspect.getdoc(fn) or "").split("\n\n")[0].split())
             first = para.split(". ")[0].rstrip(".")
-            out.append((f"{fam}:{name}", first if len(first) <= 110 else first[:107] + "..."))
+            params = " ".join(f"{p.name}={_shown(p.default)}" if p.default is not inspect.Parameter.empty else p.name
+                              for p in inspect.signature(fn).parameters.values())
+            out.append((f"{fam}:{name}", first, params))
     return out
 
 
