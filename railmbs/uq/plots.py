@@ -38,12 +38,21 @@ def plot_distribution(res, spec, table, path: Path) -> Path:
             grid = np.linspace(s.min(), s.max(), 300)
             ax.plot(grid, gaussian_kde(s)(grid), "C1-", label=f"chaos surrogate (order {res.order}) PDF")
     if vals.size:
-        ax.hist(vals, bins=max(5, min(40, vals.size // 5)), density=True, alpha=0.5, color="C0",
-                label=f"model evaluations ({vals.size})")
+        # the evaluations as a histogram of counts (a density of a few dozen points would read as a
+        # smooth distribution) on its own axis, and each value as a tick on the speed axis
+        counts = ax.twinx() if getattr(res, "expansion", None) is not None else ax
+        bins = int(np.clip(np.ceil(np.sqrt(vals.size)), 5, 40))
+        counts.hist(vals, bins=bins, alpha=0.4, color="C0", label=f"model evaluations ({vals.size}), counts")
+        counts.plot(vals, np.zeros_like(vals), "|", color="C0", ms=10)
+        counts.set_ylabel("evaluations per bin")
+        if counts is not ax:
+            counts.legend(loc="upper right", fontsize=8)
     ax.set_xlabel(label)
-    ax.set_ylabel("probability density (s/m)")
+    if getattr(res, "expansion", None) is not None:
+        ax.set_ylabel("surrogate probability density (s/m)")
     ax.set_title(f"{spec.name}: {spec.method}")
-    ax.legend(fontsize=8)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="upper left", fontsize=8)
     return _save(plt, fig, path)
 
 
@@ -73,6 +82,9 @@ def plot_parameters(table, spec, path: Path) -> Path:
             ok = np.isfinite(table["value"].to_numpy(float))
             ax.plot(table[n][ok], table["value"][ok], "o", ms=3)
             ax.plot(table[n][~ok], np.full((~ok).sum(), np.nan), "x")
+        ax.ticklabel_format(axis="x", style="sci", scilimits=(-3, 4), useOffset=False)
+        ax.xaxis.get_offset_text().set_fontsize(7)
+        ax.xaxis.set_label_coords(0.5, -0.22)  # below the exponent, which sits at the axis' right end
         ax.set_xlabel(f"{n} ({p.unit})" if p.unit else n, fontsize=8)
         ax.set_ylabel(f"{spec.quantity} (m/s)", fontsize=8)
     return _save(plt, fig, path)
