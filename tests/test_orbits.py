@@ -119,12 +119,19 @@ def _reference_rhs(cooperrider):
 
 @pytest.mark.slow
 @pytest.mark.validation  # on demand: minutes of CI time; measured results in its docstring
+@pytest.mark.xfail(raises=RuntimeError, reason="measured: railmbs' fold 51.615 m/s; the stable orbit at 53.023 m/s "
+                   "agrees with the independent solver (period 0.0862890 s, amplitude 0.368184 mm, both to all "
+                   "printed digits), but the reference's MINPACK stalls at scaled residual 3e-6 / 5.6e-6 in the "
+                   "fold minimisation (from the last orbit and from the branch's own)")
 def test_lateral_truck_orbits_and_fold_match_an_independent_solver(cooperrider):
     """The lateral/yaw truck on our S1002 table (subcritical Hopf point at 80.4 m/s): its small hunting
     cycle (0.3-0.5 mm) is followed down to its fold and back up the unstable part. The same orbits
     and the fold from scipy (DOP853 at 1e-10, MINPACK, the fold as the minimum of V over the section
-    value) agree to 1e-4. Measured (2026-12-17, last in CI before it became a validation): railmbs'
-    fold 51.549278 m/s, scipy's 51.549288 m/s; 507 s of CI time."""
+    value, with the wheel-rail forces of railmbs.reference_wheelrail) agree to 1e-4. Measured before
+    the spin's gyroscopic couple was made exact (and with the engine's own wheel-rail forces in the
+    reference): railmbs' fold 51.549278 m/s, scipy's 51.549288 m/s; 507 s of CI time. Since: railmbs'
+    fold 51.615 m/s, the orbit at 53.023 m/s equal in period and amplitude to 1e-7, the reference's
+    fold not located (xfail: MINPACK stalls; 327 s)."""
     model = assemble(cooperrider.lateral_truck(), 54.0)
     # onto the cycle at 70 m/s, then carried down by runs at constant speed (its basin is small at 54 m/s)
     x = disturbed_everywhere(model, 3e-3)
