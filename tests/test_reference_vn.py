@@ -107,3 +107,36 @@ def test_regression_rows_not_in_ci_are_reproduced(tmp_path):
     rows = regression()
     rows = rows[rows["ci"] == "no"]
     _check(rows, _recompute(rows, tmp_path))
+
+
+FIVE_CLASSES = Path(__file__).parents[1] / "docs" / "five_classes" / "five_classes.csv"
+
+
+def test_shipped_five_class_table_agrees_with_the_regression_rows():
+    """The shipped five-class table (docs/five_classes/five_classes.csv, written by
+    examples/five_classes.py) and the regression rows are one computation: every regression row that is
+    a cell of the table (same target, builder parameters, track, method and options) has the table's
+    status and speeds. With the slow test above recomputing the ``ci`` rows, a table left behind by
+    changed code fails CI. The table also carries the code revision that wrote it, one for all rows."""
+    table = pd.read_csv(FIVE_CLASSES, keep_default_na=False)
+    assert table["code"].str.fullmatch(r"[0-9a-f]{12}").all() and table["code"].nunique() == 1
+
+    def key(row):
+        return (row["target"], json.dumps(json.loads(row["params"]), sort_keys=True), row["track"], row["method"],
+                json.dumps(json.loads(row["options"]), sort_keys=True))
+
+    cells = {key(r): r for _, r in table.iterrows()}
+    matched = {"yes": 0, "no": 0}
+    for _, ref in regression().iterrows():
+        cell = cells.get(key(ref))
+        if cell is None:
+            continue
+        matched[ref["ci"]] += 1
+        where = (ref["vehicle"], ref["track"])
+        assert cell["status"] == ref["status"], where
+        for col in ("v_linear_m_s", "v_nonlinear_m_s"):
+            if ref[col] == "":
+                assert cell[col] == "", where
+            else:
+                assert float(cell[col]) == pytest.approx(float(ref[col]), abs=6e-4), (where, col)
+    assert matched["yes"] >= 3 and matched["no"] >= 3, matched
