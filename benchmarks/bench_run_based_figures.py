@@ -1,11 +1,13 @@
 """Run-based figures the validation page quotes that no CI test recomputes (each takes minutes):
 
 * ``factor18``: the Cooperrider truck on the published model's RSGEO table, continuation from 4.5 mm
-  at 120 m/s with 4 s and with 10 s runs (the run length changes v_n by a factor of about 1.8; the
+  at 120 m/s with 4 s and with 10 s runs (the run length changes v_n by a factor of 1.6: measured 61.25
+  and 100.00 m/s; the
   orbit method gives one fold whatever the seeding run, tests/test_orbits_truck.py);
 * ``fade``: the default truck (our S1002/UIC60 table, elastic two-point contact) by continuation with
   10 s runs at the fade rates 0.25, 0.5, 1 and 2 m/m of second contact points (a model uncertainty of
-  the discrete two-point contact).
+  the discrete two-point contact; measured 67.66 / 64.06 / 62.19 / 61.09 m/s, 302 s for all six
+  searches on 2 jobs).
 
     python benchmarks/bench_run_based_figures.py [--case factor18|fade ...] [--jobs 2]
 
