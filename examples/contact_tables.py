@@ -3,7 +3,8 @@
 Run: ``python examples/contact_tables.py`` (about 20 s). Prints, for each table, the rolling-radius
 difference over 2y, the contact-angle difference and the EN 15302 equivalent conicity at a few
 lateral displacements and amplitudes, the flange-contact onset and the truck's linear critical speed
-on it; writes ``contact_tables.csv`` (the functions over y, SI units) and ``contact_tables.png``.
+on it; writes ``contact_tables.csv`` (the functions over y, SI units) and ``contact_tables.png`` into
+``--out DIR`` (default ``contact_tables/``).
 
 The tables: ours at the nominal gauge 1435 mm and flange-back spacing 1360 mm (``table="railmbs"``),
 ours with the flange-back spacing 1355 mm (5 mm more flangeway clearance, which our profiles need to
@@ -101,4 +102,10 @@ def main(out: Path = Path("."), dy: float = 1e-5, linear: bool = True) -> pd.Dat
 
 
 if __name__ == "__main__":
-    main()
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=Path("contact_tables"), help="output folder (made if missing)")
+    args = ap.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    main(out=args.out)

@@ -1,7 +1,7 @@
 """Linear and nonlinear critical speed of the Cooperrider wheelset, with the library API.
 
-Run: ``python examples/critical_speed_wheelset.py`` (about a minute). Writes ``bifurcation.png``
-and ``locus.png`` into the current folder.
+Run: ``python examples/critical_speed_wheelset.py [--out DIR]`` (about a minute). Writes
+``bifurcation.png`` and ``locus.png`` into ``DIR`` (default ``critical_speed_wheelset/``).
 """
 
 from __future__ import annotations
@@ -31,4 +31,10 @@ def main(resolution: float = 0.5, t_run: float = 3.0, out: Path = Path(".")):
 
 
 if __name__ == "__main__":
-    main()
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=Path("critical_speed_wheelset"), help="output folder (made if missing)")
+    args = ap.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    main(out=args.out)

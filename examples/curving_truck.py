@@ -2,7 +2,8 @@
 
 Run: ``python examples/curving_truck.py`` (about half a minute). Prints the cant deficiency, the
 wheelsets' lateral position and yaw in the curve, and the stationary curving
-state found from the run's end; writes ``curving.png`` (lateral displacement over the route).
+state found from the run's end; writes ``curving.png`` (lateral displacement over the route) into
+``--out DIR`` (default ``curving_truck/``).
 """
 
 from __future__ import annotations
@@ -53,4 +54,10 @@ def main(speed: float = 30.0, radius: float = 1800.0, cant_deg: float = 2.0, out
 
 
 if __name__ == "__main__":
-    main()
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=Path("curving_truck"), help="output folder (made if missing)")
+    args = ap.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    main(out=args.out)

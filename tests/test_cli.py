@@ -324,3 +324,18 @@ def test_vehicles_lists_whole_descriptions_and_parameters():
     block = res.output.split("cooperrider:truck", 1)[1].split("cooperrider:car", 1)[0]
     params = " ".join(block.split("parameters:", 1)[1].split())
     assert "table='rsgeo'" in params and "fade=0.5" in params and "G=1.43836e+11" in params
+
+
+@pytest.mark.parametrize("script", ["critical_speed_wheelset", "curving_truck", "contact_tables", "five_classes",
+                                    "uq_critical_speed"])
+def test_example_scripts_answer_help_and_take_an_output_folder(script, tmp_path):
+    """Every example answers --help without computing and names its output folder (they used to ignore
+    --help, run, and write into the current folder under the command line's default names)."""
+    import subprocess
+    from pathlib import Path
+
+    path = Path(__file__).parents[1] / "examples" / f"{script}.py"
+    done = subprocess.run([sys.executable, str(path), "--help"], capture_output=True, text=True, timeout=120,
+                          cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert "--out" in done.stdout and list(tmp_path.iterdir()) == []
