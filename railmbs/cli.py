@@ -14,6 +14,7 @@ import typer
 
 from . import __version__
 from .options import SEARCH_DEFAULTS, CriticalSpeedOptions, OrbitOptions
+from .progress import counter_progress, progress_bar, run_progress
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="railmbs: railway vehicle dynamics — contact geometry and critical speeds.")
@@ -101,54 +102,6 @@ def summary(table) -> str:
         lines.append("  contact-point jumps on the left wheel (y > 0): " + "; ".join(
             f"y = {j.y * 1e3:.2f} mm: {j.wheel_y_from * 1e3:+.1f} -> {j.wheel_y_to * 1e3:+.1f} mm" for j in jumps))
     return "\n".join(lines)
-
-
-class _LogBar:
-    """Progress for a log file (standard error not a terminal): one line per update, where a tqdm bar
-    would write its redraws into one endless line."""
-
-    def __init__(self, desc: str, unit: str, total: int | None = None):
-        import time
-
-        self.desc, self.unit, self.total, self.n, self.postfix = desc, unit.strip(), total, 0, ""
-        self._clock, self._t0 = time.monotonic, time.monotonic()
-
-    def set_postfix_str(self, text: str) -> None:
-        self.postfix = text
-
-    def update(self, k: int = 1) -> None:
-        self.n += k
-        self.refresh()
-
-    def refresh(self) -> None:
-        count = f"{self.n}/{self.total}" if self.total else f"{self.n}"
-        tail = f": {self.postfix}" if self.postfix else ""
-        print(f"{self.desc}: {count} {self.unit} [{self._clock() - self._t0:.0f} s]{tail}", file=sys.stderr,
-              flush=True)
-
-    def close(self) -> None:
-        pass
-
-
-def _bar(desc: str, unit: str, **kw):
-    """A tqdm bar on a terminal, a :class:`_LogBar` otherwise."""
-    if not sys.stderr.isatty():
-        return _LogBar(desc, unit, kw.get("total"))
-    from tqdm import tqdm
-
-    return tqdm(desc=desc, unit=unit, **kw)
-
-
-def _progress_bar(desc: str):
-    # the orbit method calls back once per orbit (each of many runs), the others once per run
-    bar = _bar(desc, "orbit" if desc == "orbit" else "run", leave=True)
-
-    def update(v, state, amp):
-        bar.set_postfix_str(f"V {v:.2f} m/s: {state}, {amp * 1e3:.2f} mm" if amp == amp
-                            else f"V {v:.2f} m/s: {state}")
-        bar.update(1)
-
-    return bar, update
 
 
 def _route(track: str):
@@ -296,7 +249,7 @@ def critical(
         model = assemble(veh, v_min, route=route)
     except RuntimeError as exc:
         _fail(f"no stationary state on {track} at {v_min} m/s: {exc}")
-    bar, update = _progress_bar(method)
+    bar, update = run_progress(method)
     try:
         lin, res = critical_speeds(model, method, v_max, opt, v_start=v_start, neutral=neutral, orbit_step=orbit_step,
                                    hopf=hopf, seed_speeds=speeds, workers=workers, progress=update,
@@ -406,7 +359,7 @@ def bifurcation(
         lin = linear_critical_speed(model, v_min, v_max, n=max(10, int((v_max - v_min) / speed_step) + 1),
                                     neutral=neutral)
         start = start_speed(lin, v_max, v_start)[0] or v_max
-        bar, update = _progress_bar("orbit")
+        bar, update = run_progress("orbit")
         res = nonlinear_critical_speed(model, "orbit", v_start=start, v_linear=lin.v_linear, options=opt,
                                        progress=update)
         bar.close()
@@ -421,7 +374,7 @@ def bifurcation(
                     for p in br.points:
                         fh.write(f"{br.name},{p.speed:.6g},{p.amplitude:.6g},{p.period:.6g},{p.stable},{p.stability}\n")
         return
-    bar, update = _progress_bar("branch")
+    bar, update = run_progress("branch")
     try:
         opt = CriticalSpeedOptions(t_run=t_run, v_min=v_min, t_sustain=t_sustain)
     except ValueError as exc:
@@ -458,16 +411,6 @@ def _executor_choice(workers: int, executor: str, scheduler: str | None,
     return "dask" if scheduler else executor
 
 
-def _bar_update(bar):
-    """A progress(done, running, failed, total) callback drawing on the tqdm ``bar``."""
-
-    def update(done, running, failed, total):
-        bar.total = total
-        bar.n = done
-        bar.set_postfix_str(f"running {running}, failed {failed}")
-        bar.refresh()
-
-    return update
 
 
 def _output_file(path: Path | None, option: str) -> None:
@@ -527,8 +470,8 @@ def study(
     target = _out_dir(out if out is not None else spec.parent / spec.stem)
     n = len(sp.points())
     typer.echo(f"railmbs {__version__}: study {sp.name!r}, {n} point(s), results in {target}")
-    bar = _bar(sp.name, "point", total=n)
-    update = _bar_update(bar)
+    bar = progress_bar(sp.name, "point", total=n)
+    update = counter_progress(bar)
     try:
         res = run_study(sp, target, executor=executor, workers=workers, scheduler=scheduler, progress=update,
                         retry_failed=retry_failed)
@@ -582,8 +525,9 @@ def uq_command(
     typer.echo(f"railmbs {__version__}: UQ {sp.name!r} ({sp.method}, {sp.quantity} of {sp.target} on {sp.track} "
                f"by {sp.search}); {len(sp.parameters)} uncertain parameter(s); results in {target}")
     # the number of evaluations is known only once the method has drawn its samples (chaos: per order)
-    bar = _bar(sp.name, " evaluations", bar_format="{desc}: {n_fmt}/{total_fmt} evaluations [{elapsed}{postfix}]")
-    update = _bar_update(bar)
+    bar = progress_bar(sp.name, " evaluations",
+                       bar_format="{desc}: {n_fmt}/{total_fmt} evaluations [{elapsed}{postfix}]")
+    update = counter_progress(bar)
     try:
         res = run_uq(sp, target, executor=executor, workers=workers, scheduler=scheduler, progress=update,
                      plots=plots)

@@ -27,12 +27,12 @@ def _pair(cooperrider, spin: bool):
         return (Fy, Mz) if beta_dot is None else (Fy, Mz, Ms)
 
     f = ref.bogie_rhs(cooperrider.lateral_truck_data(), V, contact, cooperrider.I_WS[1] if spin else None)
-    return m, f, wr
+    return m, f
 
 
 @pytest.fixture(scope="module", params=[False, True], ids=["spin held", "spin free"])
 def lateral(cooperrider, request):
-    return (*_pair(cooperrider, request.param)[:2], request.param)
+    return (*_pair(cooperrider, request.param), request.param)
 
 
 def test_nonlinear_time_history_matches_the_numpy_reference(lateral):

@@ -77,10 +77,10 @@ class _Build:
     def irregular(self) -> bool:
         return self.route is not None and self.route.irregularity is not None
 
-    @property
-    def spinning(self) -> set:
-        """Wheelsets whose spin is free (a coordinate of its own)."""
-        return {b.name for b in self.vehicle.bodies if isinstance(b, Wheelset) and "pitch" in b.free}
+    spinning: set = field(init=False)  # wheelsets whose spin is free (a coordinate of its own)
+
+    def __post_init__(self) -> None:
+        self.spinning = {b.name for b in self.vehicle.bodies if isinstance(b, Wheelset) and "pitch" in b.free}
 
     def sampler(self, offset: float) -> TrackSampler:
         """The track under the vehicle point at ``offset`` (m) ahead of the reference point."""

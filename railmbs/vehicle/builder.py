@@ -63,7 +63,7 @@ def primary_suspension(frame: str, wheelset: Wheelset, half_spacing: float, stif
     h = z if height is None else height
     return tuple(SpringDamper(f"primary {wheelset.name} {side}", wheelset.name, frame, (x, sgn * half_spacing, h),
                               stiffness=tuple(stiffness), damping=tuple(damping), preload=(0.0, 0.0, preload))
-                 for side, sgn in (("left", 1.0), ("right", -1.0)))
+                 for side, sgn in WHEEL_SIDES)
 
 
 def two_axle_bogie(wheelset: Wheelset, frame: BogieFrame, half_wheelbase: float, contact, creep, *,
