@@ -34,6 +34,7 @@ import numpy as np
 from ..engine import Model
 from ..engine.flow import flow
 from .orbit import (
+    SETTLED_KINDS,
     Branch,
     OrbitOptions,
     OrbitSearch,
@@ -43,9 +44,11 @@ from .orbit import (
     follow_branch,
     lowest_stable,
     seed_from_run,
+    settled_search,
     solve_at_speed,
 )
 from .shooting import OrbitProblem, SolveError
+from .stable_end import settle_end
 
 LEAN = 10**9  # follow without multipliers (every LEAN-th orbit would have them)
 CONFIRM_SAMPLE = 2e-3  # s, output interval of the confirming run (the amplitude of a 2-8 Hz motion)
@@ -99,17 +102,20 @@ def _fold_search(prob: OrbitProblem, seeds: list, opt: OrbitOptions, progress) -
         log.append(f"{label}: seeds {name} (amplitude {p0.amplitude * 1e3:.2f} mm, period {p0.period:.4f} s, "
                    f"{len(br.points)} orbits down to {br.speeds.min():.2f} m/s)")
         best = lowest_stable([br])
-        if best[2]:
+        if best.trusted or best.kind in SETTLED_KINDS:
             break
     if not branches:
         return OrbitSearch([], float("nan"), "not_found", "no seed gave a periodic orbit: " + "; ".join(log), log,
                            prob.runs, prob.simulated)
-    v, what, ok = lowest_stable(branches)
+    end = lowest_stable(branches)
+    v, what = end.speed, end.description
     listing = branch_listing(branches, low_end=True)
     if not np.isfinite(v):
         return OrbitSearch(branches, float("nan"), "not_found", f"{what}. Branches: {listing}", log, prob.runs,
                            prob.simulated)
-    if not ok:
+    if not end.trusted and end.kind in SETTLED_KINDS:
+        return settled_search(branches, end, settle_end(prob, end, opt), listing, log, prob)
+    if not end.trusted:
         return OrbitSearch(branches, float(v), "unreliable",
                            f"v_n = {v:.3f} m/s, set by {what}, not a located fold. Branches: {listing}", log,
                            prob.runs, prob.simulated)

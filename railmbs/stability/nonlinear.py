@@ -282,6 +282,14 @@ def _orbit(r: _Runner, v_start: float, orbit: OrbitOptions | None) -> None:
     r.res.amplitudes = [float(p.amplitude) for b in found.branches for p in b.points]
     r.res.states = [f"{'stable' if p.stable else 'unstable'} orbit ({b.name}, {p.stability})" for b in found.branches
                     for p in b.points]
+    for rec in found.settled:  # the runs that decided what follows below a stable end other than a fold
+        r.res.speeds.append(float(rec["speed_m_s"]))
+        r.res.amplitudes.append(float(rec["amplitude_m"]))
+        r.res.states.append(f"run below the stable end ({rec['verdict']}, {rec['length_s']:g} s from {rec['start']})")
+    if found.settled:
+        r.res.run["end_by_runs"] = found.settled
+    if found.resolution is not None:
+        r.res.resolution = found.resolution
     r.res.v_nonlinear = found.v_nonlinear
     r.res.status, r.res.message = found.status, found.message
     table = getattr(getattr(r.model.vehicle, "contact", None), "table", None)

@@ -668,14 +668,35 @@ class OrbitSearch:
     seeds: list = field(default_factory=list)
     runs: int = 0
     simulated_s: float = 0.0
+    resolution: float | None = None  # m/s, when v_n was decided by runs (else the fold tolerance)
+    settled: list = field(default_factory=list)  # the runs that decided what follows below a stable end
 
 
-def lowest_stable(branches: list, speed_tol: float = 0.01) -> tuple[float, str, bool]:
-    """(speed m/s, what sets it, trustworthy) of the lowest stable orbit over all branches: a located
+@dataclass(frozen=True)
+class StableEnd:
+    """Where the lowest stable part over all branches ends (:func:`lowest_stable`): ``speed`` (m/s),
+    ``description`` of what sets it, ``trusted`` (a located fold on reliable orbits, or a Hopf end),
+    ``kind`` (``fold``, ``hopf``, a bifurcation's kind such as ``neimark-sacker``, ``branch-end``,
+    ``lowest-orbit``; ``none`` when no stable orbit exists), ``orbit``: the stable orbit next to it,
+    ``branch`` and ``bifurcation`` (if one ends it)."""
+
+    speed: float
+    description: str
+    trusted: bool
+    kind: str = "none"
+    orbit: OrbitPoint | None = None
+    branch: Branch | None = None
+    bifurcation: Bifurcation | None = None
+
+
+def lowest_stable(branches: list, speed_tol: float = 0.01) -> StableEnd:
+    """The lowest stable orbit over all branches and what ends its stable part there: a located
     fold, or a branch end at the stationary solution (a Hopf point; within ``speed_tol`` m/s of the
-    lowest stable speed, as on the constant-speed segment of a linear system's cycles), else the
-    lowest stable orbit itself, not trusted (the branch ended there or lost stability otherwise)."""
-    best = (np.inf, "no stable periodic orbit on any branch", False)
+    lowest stable speed, as on the constant-speed segment of a linear system's cycles), else another
+    bifurcation (period doubling, Neimark-Sacker or branch point: what follows below it is for runs
+    to decide, :mod:`railmbs.stability.stable_end`) or the lowest stable orbit itself, not trusted
+    (the branch ended there)."""
+    best = StableEnd(np.inf, "no stable periodic orbit on any branch", False)
     for br in branches:
         last = len(br.points) - 1
         for stable, i0, i1 in br.segments():
@@ -683,25 +704,27 @@ def lowest_stable(branches: list, speed_tol: float = 0.01) -> tuple[float, str, 
                 continue
             k = i0 + int(np.argmin([p.speed for p in br.points[i0:i1 + 1]]))
             p = br.points[k]
-            cand = (p.speed, f"the lowest stable orbit of {br.name} ({p.speed:.3f} m/s), where its stability "
-                             f"ends without a located fold", False)
-            folds = [b for b in br.bifurcations if b.index in (k - 1, k) and b.speed <= p.speed + 1e-9]
+            cand = StableEnd(p.speed, f"the lowest stable orbit of {br.name} ({p.speed:.3f} m/s), where its "
+                                      f"stability ends without a located fold", False, "lowest-orbit", p, br)
+            ends_here = [b for b in br.bifurcations if b.index in (k - 1, k) and b.speed <= p.speed + 1e-9]
             ends = [(i, why) for i, why in ((0, br.ends[0]), (last, br.ends[1])) if i0 <= i <= i1]
             hopf = [i for i, why in ends if "stationary solution" in why and br.points[i].speed - p.speed <= speed_tol]
-            if folds:
-                bif = folds[0]
+            if ends_here:
+                bif = ends_here[0]
                 desc = (f"the {bif.kind} of {br.name} at {bif.speed:.3f} m/s (period {bif.period:.4f} s, amplitude "
                         f"{bif.amplitude * 1e3:.2f} mm, largest multipliers "
                         f"{', '.join(f'{m:.4f}' for m in bif.multipliers[:2])})")
-                cand = (bif.speed, desc, bif.kind == "fold" and bif.located == "newton")
+                cand = StableEnd(bif.speed, desc, bif.kind == "fold" and bif.located == "newton", bif.kind, p, br,
+                                 bif)
             elif hopf:
                 e = br.points[hopf[0]]
-                cand = (min(e.speed, p.speed), f"the stable end of {br.name} at the stationary solution "
-                                                f"({e.speed:.3f} m/s: a Hopf point)", True)
+                cand = StableEnd(min(e.speed, p.speed), f"the stable end of {br.name} at the stationary solution "
+                                                         f"({e.speed:.3f} m/s: a Hopf point)", True, "hopf", p, br)
             elif k in (0, last):
                 why = br.ends[0] if k == 0 else br.ends[1]
-                cand = (p.speed, f"the end of {br.name} at {p.speed:.3f} m/s ({why})", False)
-            if cand[0] < best[0]:
+                cand = StableEnd(p.speed, f"the end of {br.name} at {p.speed:.3f} m/s ({why})", False, "branch-end",
+                                 p, br)
+            if cand.speed < best.speed:
                 best = cand
     return best
 
@@ -831,16 +854,33 @@ def _orbit_search(model: Model, v_start: float, options: OrbitOptions | None, ob
     if not branches:
         return OrbitSearch([], float("nan"), "not_found", "no periodic orbit found: " + "; ".join(log), log, runs,
                            sim)
-    v, what, ok = lowest_stable(branches)
+    end = lowest_stable(branches)
     listing = branch_listing(branches)
-    if not np.isfinite(v):
-        return OrbitSearch(branches, float("nan"), "not_found", f"{what}. Branches: {listing}", log, runs, sim)
-    status = "converged" if ok else "unreliable"
-    msg = f"v_n = {v:.3f} m/s, set by {what}. Branches: {listing}"
-    if not ok:
+    if not np.isfinite(end.speed):
+        return OrbitSearch(branches, float("nan"), "not_found", f"{end.description}. Branches: {listing}", log, runs,
+                           sim)
+    if not end.trusted and end.kind in SETTLED_KINDS:
+        from .stable_end import settle_end
+
+        return settled_search(branches, end, settle_end(prob, end, opt), listing, log, prob)
+    status = "converged" if end.trusted else "unreliable"
+    msg = f"v_n = {end.speed:.3f} m/s, set by {end.description}. Branches: {listing}"
+    if not end.trusted:
         msg += (". The end of the stable part is not a located fold on reliable orbits, so this speed is not "
                 "a fold of the periodic branch")
-    return OrbitSearch(branches, float(v), status, msg, log, runs, sim)
+    return OrbitSearch(branches, float(end.speed), status, msg, log, runs, sim)
+
+
+SETTLED_KINDS = ("neimark-sacker", "period-doubling", "branch-point")  # stable ends below which runs decide
+
+
+def settled_search(branches: list, end: StableEnd, settled, listing: str, log: list, prob: OrbitProblem) -> OrbitSearch:
+    """The search's result where runs decided what follows below ``end``
+    (:func:`railmbs.stability.stable_end.settle_end`'s ``settled``)."""
+    v = settled.v_nonlinear
+    head = f"v_n = {v:.3f} m/s" if np.isfinite(v) else "no v_n"
+    return OrbitSearch(branches, float(v), settled.status, f"{head}: {settled.message}. Branches: {listing}", log,
+                       prob.runs, prob.simulated, settled.resolution, settled.runs)
 
 
 def orbit_options_from(options: CriticalSpeedOptions, v_start: float, v_linear: float | None = None,
