@@ -57,6 +57,32 @@ def test_dytsi_gyroscopic_couple_is_the_codes(cooperrider):
     assert math.isclose(cooperrider.GYROSCOPIC["dytsi"], -598.0)
 
 
+@pytest.mark.parametrize("y", [2e-3, 8.5e-3])  # tread, flange contact of the left wheel
+def test_dytsi_roll_moment_puts_the_lateral_forces_at_axle_height(cooperrider, y):
+    """``roll_moment="dytsi"`` (TableContact.roll_lever="axle"): the roll moment takes the lateral contact
+    forces at the height of the rolled axle, ry tan(roll) (sheet §3.6: M_x = a_w [(Fz + Nz) - (Fy + Ny) roll]),
+    so it loses the rolling radius's lever, about r0 times the total lateral force; forces and the other
+    moments are unchanged. (Both wheels loaded, no rotation rates, so the gyroscopic couple is zero.)"""
+    from railmbs.engine import wheelrail_kernel as wk
+
+    V = 50.0
+    els = {g: assemble(cooperrider.truck(roll_moment=g), V).elements["truck leading wheelset"]
+           for g in ("physical", "dytsi")}
+    z, roll = els["physical"].rigid_contact(y)
+    state = ([0.0, y, z - 5e-5], [roll, 0.0, 1e-3], [V, 0.0, 0.0], [0.0, 0.0, 0.0])
+    F_p, M_p = els["physical"].forces(0.0, *state)
+    F_d, M_d = els["dytsi"].forces(0.0, *state)
+    pts = els["dytsi"].points(0.0, *state)
+    assert len(pts) == 2 and pts[:, wk.D_N].min() > 1e4
+    ry, f1, f2 = pts[:, wk.D_RAIL_Y] - y, pts[:, wk.D_LAT], pts[:, wk.D_VERT]
+    assert np.array_equal(F_d, F_p) and M_d[1:] == M_p[1:]
+    assert M_d[0] == pytest.approx(np.sum(ry * f2 - ry * math.tan(roll) * f1), rel=1e-12)
+    assert M_p[0] - M_d[0] == pytest.approx(cooperrider.R0 * np.sum(f1), rel=0.02)  # -rz f1, rz = -r about -r0
+    assert abs(M_p[0] - M_d[0]) > 100.0
+    with pytest.raises(ValueError, match="roll_moment"):
+        cooperrider.car(roll_moment="code")
+
+
 def test_variant_options_reject_bad_input(cooperrider):
     with pytest.raises(ValueError, match="gyroscopic"):
         cooperrider.truck(gyroscopic="dtu")

@@ -128,6 +128,16 @@ def _gyroscopic_inertia(gyroscopic: str) -> float | None:
     return GYROSCOPIC[gyroscopic]
 
 
+ROLL_MOMENT = {"physical": "contact", "dytsi": "axle"}  # TableContact.roll_lever of the builders' roll_moment
+
+
+def _roll_lever(roll_moment: str) -> str:
+    if roll_moment not in ROLL_MOMENT:
+        raise ValueError(f"roll_moment must be 'physical' (lateral contact forces at the contact points) or 'dytsi' "
+                         f"(at axle height: the code's roll moment without r F_y, sheet §3.6), got {roll_moment!r}")
+    return ROLL_MOMENT[roll_moment]
+
+
 def _truck_elements(tag: str, x_frame: float, upper: str, d_vertical: float = D4, gyroscopic: str = "physical",
                     uq: tuple = (K1, K2, D6)):
     """Frame, wheelsets, primary elements (§2.1) and secondary elements (§2.2) of one truck.
@@ -202,7 +212,7 @@ def truck(law: str = "she", G: float = DYTSI_G, nu: float = NU, mu: float = MU, 
           contact_damping: float = CONTACT_DAMPING, fade: float = FADE, gyroscopic: str = "physical",
           flange_back_spacing: float = FLANGE_BACK, primary_lateral_stiffness: float = K1,
           primary_longitudinal_stiffness: float = K2, yaw_damping: float = D6,
-          interpolation: str = "pchip") -> VehicleSpec:
+          interpolation: str = "pchip", roll_moment: str = "physical") -> VehicleSpec:
     """The Cooperrider truck alone under a car body held fixed (sheet §5); frame centre at x = 0.
 
     Defaults: the published model (the RSGEO table, single-point contact, and the code's
@@ -233,12 +243,15 @@ def truck(law: str = "she", G: float = DYTSI_G, nu: float = NU, mu: float = MU, 
     ``yaw_damping`` (N s/m, each of the 2 secondary longitudinal dampers that act as yaw dampers, D6):
     the suspension parameters of the UQ studies. ``interpolation``: between the table's rows,
     ``"pchip"`` (C1, the default) or ``"spline"`` (C2 between the columns' jumps;
-    :class:`~railmbs.vehicle.TableContact`)."""
+    :class:`~railmbs.vehicle.TableContact`). ``roll_moment``: ``"physical"`` (default) the lateral
+    contact forces act at the contact points; ``"dytsi"`` at axle height, as the code writes the
+    wheelset's roll moment (no r F_y; sheet §3.6, §6 item 5; ``TableContact.roll_lever="axle"``)."""
     frame, wheelsets, elements = _truck_elements("truck", 0.0, "ground", primary_vertical_damping, gyroscopic,
                                                  (primary_lateral_stiffness, primary_longitudinal_stiffness,
                                                   yaw_damping))
     contact = TableContact(_table(table, table_dy, nu, smoothing, penetration, flange_back_spacing), E=E_STEEL, nu=nu,
-                           two_point=two_point, damping=contact_damping, fade=fade, interpolation=interpolation)
+                           two_point=two_point, damping=contact_damping, fade=fade, interpolation=interpolation,
+                           roll_lever=_roll_lever(roll_moment))
     wheel_load = (2 * F_PRIM + M_WS * G_ACC) / 2  # 66 602.3 N (§2.3)
     return VehicleSpec("Cooperrider truck", (frame, *wheelsets), tuple(elements), contact, _creep(law, G, nu, mu),
                        normal=normal, wheel_load=wheel_load)
@@ -248,14 +261,15 @@ def car(law: str = "she", G: float = DYTSI_G, nu: float = NU, mu: float = MU, ta
         normal: str = "elastic", table: str = "rsgeo", smoothing: float = 0.0,
         penetration: str = "hertz", contact_damping: float = CONTACT_DAMPING, fade: float = FADE,
         gyroscopic: str = "physical", body_pitch_inertia: float = I_CAR[1], body: str = "free",
-        flange_back_spacing: float = FLANGE_BACK, interpolation: str = "pchip") -> VehicleSpec:
+        flange_back_spacing: float = FLANGE_BACK, interpolation: str = "pchip",
+        roll_moment: str = "physical") -> VehicleSpec:
     """The four-axle Cooperrider car: car body on two trucks at x = +-7.5 m.
 
     Defaults: the published model, as for :func:`truck` (``table``, ``G`` Pa, ``table_dy`` m); ``smoothing``
     (m), ``penetration``, ``contact_damping`` (N s/m), ``fade`` (m/m), ``gyroscopic``,
-    ``flange_back_spacing`` (m), ``interpolation`` as for :func:`truck`. ``body_pitch_inertia`` (kg m^2): the car
-    body's Iy; the sheet's 5.0e5, while DYTSI's code divides the body's pitch moment by Ix = 2.80e5
-    (sheet §1, §6 item 2).
+    ``flange_back_spacing`` (m), ``interpolation``, ``roll_moment`` as for :func:`truck`.
+    ``body_pitch_inertia`` (kg m^2): the car body's Iy; the sheet's 5.0e5, while DYTSI's code divides
+    the body's pitch moment by Ix = 2.80e5 (sheet §1, §6 item 2).
     ``body="held"`` holds the car body at its nominal position: the two trucks are then two copies
     of :func:`truck` (a reduction the model must pass)."""
     if body not in ("free", "held"):
@@ -266,7 +280,8 @@ def car(law: str = "she", G: float = DYTSI_G, nu: float = NU, mu: float = MU, ta
     f1, w1, e1 = _truck_elements("leading", U1, carbody.name, gyroscopic=gyroscopic)
     f2, w2, e2 = _truck_elements("trailing", -U1, carbody.name, gyroscopic=gyroscopic)
     contact = TableContact(_table(table, table_dy, nu, smoothing, penetration, flange_back_spacing), E=E_STEEL,
-                           nu=nu, damping=contact_damping, fade=fade, interpolation=interpolation)
+                           nu=nu, damping=contact_damping, fade=fade, interpolation=interpolation,
+                           roll_lever=_roll_lever(roll_moment))
     return VehicleSpec("Cooperrider car", (carbody, f1, *w1, f2, *w2), tuple(e1 + e2), contact, _creep(law, G, nu, mu),
                        normal=normal)
 

@@ -394,6 +394,7 @@ class WheelRailElement:
         p[wk.P_R0] = self.wheelset.r0
         p[wk.P_WHEEL_LOAD] = self.wheel_load
         p[wk.P_R_CENTRE] = self.r_centre
+        p[wk.P_ROLL_LEVER] = float(table and self.contact.roll_lever == "axle")
         p[wk.P_GRAVITY] = self.gravity
         p[wk.P_SPEED] = np.nan
         p[wk.P_KA] = p[wk.P_KS] = p[wk.P_A_FRIC] = 1.0

@@ -30,8 +30,8 @@ LAW_CODES_KALKER, LAW_CODES_SHE, LAW_CODES_VJ, LAW_CODES_POLACH, LAW_CODES_FASTS
 # parameter vector
 (P_TABLE, P_KINEMATIC, P_LAW, P_R0, P_WHEEL_LOAD, P_ESTAR, P_DAMPING, P_MU, P_G, P_NU, P_F11, P_F22, P_F23,
  P_F33, P_CONICITY, P_L0, P_Y0, P_INV_DY, P_NROWS, P_SLOTS_LEFT, P_SLOTS_RIGHT, P_KA, P_KS, P_A_FRIC, P_B_FRIC,
- P_SPEED, P_R_CENTRE, P_GRAVITY, P_FS_NX, P_FS_NY, P_FS_ELLIPTIC, P_FS_SINGLE) = range(32)
-N_PARAMS = 32
+ P_SPEED, P_R_CENTRE, P_GRAVITY, P_FS_NX, P_FS_NY, P_FS_ELLIPTIC, P_FS_SINGLE, P_ROLL_LEVER) = range(33)
+N_PARAMS = 33
 # track sample columns (railmbs.engine.trackframe.COLUMNS)
 T_Y, T_Z, T_PSI, T_PHI, T_KAPPA, T_KAPPA_REF, T_PHI_REF, T_DKAPPA_REF, T_DPHI_REF = range(9)
 N_TRACK = 9
@@ -218,6 +218,7 @@ def contact_forces(p, coef, V, Omega, kap, load_factor, y, z, phi, psi, vx, vy, 
     if kinematic and table and npts == 2:
         _load_transfer(p, row, npts, pN, prho, pn, pex, pet, pxi, po, load_factor)
     F0 = F1 = F2 = M0 = M1 = M2 = 0.0
+    at_axle = p[P_ROLL_LEVER] > 0.5  # lateral forces act at axle height (TableContact.roll_lever="axle")
     record = detail.shape[0] >= MAX_POINTS
     for k in range(npts):
         N = pN[k]
@@ -229,7 +230,7 @@ def contact_forces(p, coef, V, Omega, kap, load_factor, y, z, phi, psi, vx, vy, 
         F0 += f0
         F1 += f1
         F2 += f2
-        M0 += ry * f2 - rz * f1
+        M0 += ry * f2 - (ry * math.tan(phi) if at_axle else rz) * f1
         M1 += rz * f0 + mz * pn[k, 1]
         M2 += -ry * f0 + mz * pn[k, 2]
         if record:

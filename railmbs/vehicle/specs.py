@@ -380,6 +380,8 @@ class ConicalContact:
 
 #: slope rules of TableContact.interpolation (railmbs.engine.table_interp)
 TABLE_INTERPOLATIONS = ("pchip", "spline")
+#: where the lateral contact forces act for the wheelset's roll moment (TableContact.roll_lever)
+ROLL_LEVERS = ("contact", "axle")
 
 
 @dataclass(frozen=True, eq=False)
@@ -398,7 +400,11 @@ class TableContact:
     see :func:`railmbs.engine.wheelrail._contact_slots`); 0 switches it off. At 0.5 the load leaves
     such a point over about 0.15 mm of lateral travel on the Cooperrider truck. ``interpolation``
     between the table's rows: ``"pchip"`` (monotone cubic Hermite, C1) or ``"spline"`` (cubic splines
-    between the columns' jumps, C2 there; see :mod:`railmbs.engine.table_interp`)."""
+    between the columns' jumps, C2 there; see :mod:`railmbs.engine.table_interp`). ``roll_lever``: where
+    the lateral contact forces act for the wheelset's roll moment: ``"contact"`` (default, at the
+    contact points, so the roll moment has the lever r F_y of the rolling radius) or ``"axle"`` (at
+    the height of the rolled axle, at the contact point's lateral position: no r F_y; DYTSI's
+    Cooperrider code writes the roll moment so, sheet §3.6)."""
 
     table: object
     E: float = 2.1e11
@@ -407,9 +413,13 @@ class TableContact:
     two_point: bool = True
     fade: float = 0.5
     interpolation: str = "pchip"
+    roll_lever: str = "contact"
 
     def __post_init__(self) -> None:
         _finite("E", self.E, "Pa", positive=True)
+        if self.roll_lever not in ROLL_LEVERS:
+            raise SpecError(f"roll_lever must be 'contact' (lateral contact forces at the contact points) or 'axle' "
+                            f"(at axle height, DYTSI's roll moment), got {self.roll_lever!r}")
         _finite("damping", self.damping, "N s/m", nonneg=True)
         _finite("fade", self.fade, "m of gap per m of lateral displacement", nonneg=True)
         if self.interpolation not in TABLE_INTERPOLATIONS:
