@@ -18,8 +18,8 @@ from railmbs.vehicles import cooperrider as cr
 
 from railmbs.engine import assemble
 from railmbs.stability import OrbitProblem, ShootingOptions
-from railmbs.stability.orbit import seed_from_run, solve_at_speed
 from railmbs.stability.runs import disturbed_everywhere
+from railmbs.stability.seeding import seed_from_run, solve_at_speed
 
 CASES = {
     # vehicle, seeding disturbance (m), seeding run (s)

@@ -17,7 +17,7 @@ import numpy as np
 
 from railmbs.engine import assemble
 from railmbs.stability import OrbitProblem, ShootingOptions, disturbed_everywhere
-from railmbs.stability.orbit import seed_from_run
+from railmbs.stability.seeding import seed_from_run
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "vehicles"))
 import cooperrider as cr  # noqa: E402

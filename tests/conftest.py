@@ -50,7 +50,7 @@ def solved_orbit(model, V, amplitude, step, t_seed=4.0, **shooting):
     """(shooting problem, periodic orbit) of ``model`` at ``V`` (m/s) from a ``t_seed`` (s) run from every
     body displaced by ``amplitude`` (m), fixed step ``step`` (s); further ShootingOptions as keywords."""
     from railmbs.stability import OrbitProblem, ShootingOptions, disturbed_everywhere
-    from railmbs.stability.orbit import seed_from_run, solve_at_speed
+    from railmbs.stability.seeding import seed_from_run, solve_at_speed
 
     prob = OrbitProblem(model, options=ShootingOptions(step=step, **shooting))
     seed = seed_from_run(prob, V, disturbed_everywhere(model, amplitude), t_seed, 1e-5)

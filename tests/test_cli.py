@@ -305,7 +305,7 @@ def test_a_missing_linear_critical_speed_says_why():
 
 
 def test_branch_listing_says_no_fold_rather_than_none():
-    from railmbs.stability.orbit import Branch, branch_listing
+    from railmbs.stability.branches import Branch, branch_listing
 
     br = Branch("branch 1", "run at 60.00 m/s")
     br.points = [type("P", (), {"speed": v})() for v in (60.0, 55.0)]

@@ -21,7 +21,7 @@ from railmbs.stability import (
     nonlinear_critical_speed,
     orbit_search,
 )
-from railmbs.stability.orbit import seed_from_run
+from railmbs.stability.seeding import seed_from_run
 
 V_C_WICKENS_A = 46.271  # m/s, closed form (tests/test_engine_closed_forms.py)
 
@@ -270,12 +270,12 @@ def test_crossing_kind_is_read_from_the_multiplier_that_left_the_unit_circle():
     """Measured on the RSGEO truck at 59.3 m/s: a complex pair met on the negative real axis and split
     into -1.134 and -0.650 while another pair sat at modulus 0.92; the crossing is a period doubling,
     although the pair inside lies nearer the circle."""
-    from railmbs.stability.orbit import _classify
+    from railmbs.stability.events import classify_crossing
 
     pair = 0.92 * np.exp(1j * np.array([2.15, -2.15]))
-    assert _classify(np.array([-1.134, *pair, -0.650])) == "period-doubling"
-    assert _classify(np.array([1.05 * np.exp(0.4j), 1.05 * np.exp(-0.4j), 0.5])) == "neimark-sacker"
-    assert _classify(np.array([1.2, -0.3, 0.1])) == "branch-point"
+    assert classify_crossing(np.array([-1.134, *pair, -0.650])) == "period-doubling"
+    assert classify_crossing(np.array([1.05 * np.exp(0.4j), 1.05 * np.exp(-0.4j), 0.5])) == "neimark-sacker"
+    assert classify_crossing(np.array([1.2, -0.3, 0.1])) == "branch-point"
 
 
 @pytest.mark.slow
@@ -339,7 +339,7 @@ def test_a_branch_that_turns_back_onto_its_own_orbits_is_told_from_a_fold():
     side of 1."""
     from types import SimpleNamespace
 
-    from railmbs.stability.orbit import _retraced
+    from railmbs.stability.arclength import retraced
 
     def orbit(v, T, a, mu):
         return SimpleNamespace(speed=v, period=T, amplitude=a * 1e-3, section_value=a * 1e-3, stable=mu < 1,
@@ -349,19 +349,19 @@ def test_a_branch_that_turns_back_onto_its_own_orbits_is_told_from_a_fold():
           orbit(71.0550, 0.20425, 7.3570, 0.994629), orbit(71.1535, 0.20422, 7.3560, 0.999000),
           orbit(71.1072, 0.20424, 7.3564, 0.994593), orbit(71.0680, 0.20425, 7.3569, 0.994621),
           orbit(71.0189, 0.20427, 7.3574, 0.994655)]
-    assert all(_retraced(up[:k]) is None for k in range(4, 7))
-    assert _retraced(up) is up[2]
+    assert all(retraced(up[:k]) is None for k in range(4, 7))
+    assert retraced(up) is up[2]
     # larger steps: the way back passes between the orbits of the way up
     wide = [orbit(70.2977, 0.20451, 7.3673, 0.995019), orbit(70.5690, 0.20441, 7.3634, 0.994913),
             orbit(70.7842, 0.20434, 7.3603, 0.994798), orbit(70.9447, 0.20429, 7.3583, 0.994703),
             orbit(71.1535, 0.20422, 7.3560, 0.999000), orbit(70.8942, 0.20430, 7.3589, 0.994734),
             orbit(70.6938, 0.20437, 7.3615, 0.994853)]
-    assert _retraced(wide[:6]) is None
-    assert _retraced(wide) is wide[2]
+    assert retraced(wide[:6]) is None
+    assert retraced(wide) is wide[2]
     fold = [orbit(51.4875, 0.21374, 7.9747, 0.989264), orbit(51.4621, 0.21391, 7.9705, 0.994155),
             orbit(51.4498, 0.21406, 7.9660, 0.996852), orbit(51.4518, 0.21420, 7.9615, 1.176655),
             orbit(51.4663, 0.21432, 7.9567, 1.354128), orbit(51.4807, 0.21440, 7.9531, 1.446976)]
-    assert all(_retraced(fold[:k]) is None for k in range(4, 7))
+    assert all(retraced(fold[:k]) is None for k in range(4, 7))
 
 
 def test_branches_are_told_apart_by_section_value_and_mirror_images_merged():
@@ -370,7 +370,7 @@ def test_branches_are_told_apart_by_section_value_and_mirror_images_merged():
     mirror image (maximum 7.50 mm) is the same branch."""
     from types import SimpleNamespace
 
-    from railmbs.stability.orbit import _same_branch
+    from railmbs.stability.branches import same_branch
 
     def branch(name, rows):
         pts = [SimpleNamespace(speed=v, period=T, amplitude=a, section_value=s) for v, T, a, s in rows]
@@ -378,10 +378,10 @@ def test_branches_are_told_apart_by_section_value_and_mirror_images_merged():
                                amplitudes=np.array([p.amplitude for p in pts]))
 
     asym = branch("asymmetric", [(66.0, 0.2060, 7.49e-3, 7.45e-3), (67.4, 0.2057, 7.44e-3, 7.40e-3)])
-    assert _same_branch([asym], 66.7, 7.56e-3, 0.2059, 7.56e-3, tol=0.05) == "asymmetric"  # the old test
-    assert _same_branch([asym], 66.7, 7.56e-3, 0.2059, 7.56e-3, tol=0.005, mirror=0.0) is None
-    assert _same_branch([asym], 66.7, 7.465e-3, 0.20585, 7.425e-3, tol=0.005, mirror=0.0) == "asymmetric"
+    assert same_branch([asym], 66.7, 7.56e-3, 0.2059, 7.56e-3, tol=0.05) == "asymmetric"  # the old test
+    assert same_branch([asym], 66.7, 7.56e-3, 0.2059, 7.56e-3, tol=0.005, mirror=0.0) is None
+    assert same_branch([asym], 66.7, 7.465e-3, 0.20585, 7.425e-3, tol=0.005, mirror=0.0) == "asymmetric"
     mirrored = 2 * 7.465e-3 - 7.425e-3
-    assert _same_branch([asym], 66.7, 7.465e-3, 0.20585, mirrored, tol=0.005, mirror=0.0) == \
+    assert same_branch([asym], 66.7, 7.465e-3, 0.20585, mirrored, tol=0.005, mirror=0.0) == \
         "asymmetric (mirror image)"
-    assert _same_branch([asym], 66.7, 7.465e-3, 0.20585, mirrored, tol=0.005) is None
+    assert same_branch([asym], 66.7, 7.465e-3, 0.20585, mirrored, tol=0.005) is None

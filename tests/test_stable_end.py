@@ -14,7 +14,7 @@ from conftest import solved_orbit
 
 from railmbs.engine import assemble
 from railmbs.options import OrbitOptions
-from railmbs.stability.orbit import Bifurcation, Branch, StableEnd, lowest_stable
+from railmbs.stability.branches import Bifurcation, Branch, StableEnd, lowest_stable
 from railmbs.stability.stable_end import END_RUN_MAX, kick_size, run_length, settle_end
 
 FOLD = 42.578  # m/s, the S1002 wheelset's fold by orbits (tests/test_orbits.py)

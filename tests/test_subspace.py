@@ -103,7 +103,7 @@ def truck_orbit(cooperrider):
     full monodromy matrix, and that matrix (the reference)."""
     from railmbs.engine import assemble
     from railmbs.stability import OrbitProblem, ShootingOptions, disturbed_everywhere
-    from railmbs.stability.orbit import seed_from_run, solve_at_speed
+    from railmbs.stability.seeding import seed_from_run, solve_at_speed
 
     model = assemble(cooperrider.truck(table="rsgeo", G=cooperrider.DYTSI_G, smoothing=1e-4), 65.0)
     prob = OrbitProblem(model, options=ShootingOptions(step=2.5e-4))

@@ -92,8 +92,8 @@ def test_spline_tables_make_the_monodromy_matrix_converge_at_fourth_order(cooper
     about one step, and no interpolation between rows removes that."""
     from railmbs.engine import assemble
     from railmbs.stability import OrbitProblem, ShootingOptions
-    from railmbs.stability.orbit import seed_from_run, solve_at_speed
     from railmbs.stability.runs import disturbed_everywhere
+    from railmbs.stability.seeding import seed_from_run, solve_at_speed
 
     spec = cooperrider.lateral_truck()
     contact = dataclasses.replace(spec.contact, table=spec.contact.table.smoothed(1e-4))

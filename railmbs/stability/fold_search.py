@@ -33,20 +33,12 @@ import numpy as np
 
 from ..engine import Model
 from ..engine.flow import flow
-from .orbit import (
-    SETTLED_KINDS,
-    Branch,
-    OrbitOptions,
-    OrbitSearch,
-    analyse_branch,
-    branch_listing,
-    complete_multipliers,
-    follow_branch,
-    lowest_stable,
-    seed_from_run,
-    settled_search,
-    solve_at_speed,
-)
+from ..options import OrbitOptions
+from .arclength import complete_multipliers, follow_branch
+from .branches import SETTLED_KINDS, Branch, OrbitSearch, branch_listing, lowest_stable
+from .events import analyse_branch
+from .orbit import settled_search
+from .seeding import seed_from_run, solve_at_speed
 from .shooting import OrbitProblem, SolveError
 from .stable_end import settle_end
 

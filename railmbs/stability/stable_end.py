@@ -30,7 +30,7 @@ import numpy as np
 
 from ..engine.flow import flow
 from ..options import OrbitOptions
-from .orbit import SETTLED_KINDS, SWITCH_KICK, StableEnd  # noqa: F401 - SETTLED_KINDS re-exported
+from .branches import SETTLED_KINDS, SWITCH_KICK, StableEnd  # noqa: F401 - SETTLED_KINDS re-exported
 from .runs import classify, disturbed_everywhere
 from .shooting import OrbitProblem
 
