@@ -83,16 +83,16 @@ def wheelset_resumed(eps: float) -> dict:
     the hunting state at 44 m/s (1 ms implicit step, from the run at 50 m/s), then the continuation
     resumed at 0.25 ms from 44 m/s."""
     from railmbs.stability import disturbed_everywhere
-    from railmbs.stability.continuation import _continuation_resumed
-    from railmbs.stability.runs import CriticalSpeedResult, _Runner
+    from railmbs.stability.continuation import resume_continuation
+    from railmbs.stability.runs import CriticalSpeedResult, Runner
 
     m = _s1002_wheelset()
     coarse, ref_opt = replace(WS_OPT, solver="implicit", step=1e-3), replace(WS_OPT, solver="implicit", step=2.5e-4)
-    r = _Runner(m, "ws.y", coarse, CriticalSpeedResult(math.nan, math.nan, "", 1.0))
+    r = Runner(m, "ws.y", coarse, CriticalSpeedResult(math.nan, math.nan, "", 1.0))
     x50 = r.run(50.0, disturbed_everywhere(m, 4.5e-3 * (1.0 + eps)))[2]
     st, _, x44, _ = r.run(44.0, x50)
     res = CriticalSpeedResult(math.nan, math.nan, "continuation", WS_OPT.resolution)
-    _continuation_resumed(_Runner(m, "ws.y", ref_opt, res), 44.0, x44)
+    resume_continuation(Runner(m, "ws.y", ref_opt, res), 44.0, x44)
     return {f"resumed from 44 m/s ({st} there)": res}
 
 

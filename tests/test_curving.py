@@ -205,7 +205,7 @@ def test_search_start_states_are_the_curving_state_at_the_run_speed():
     quasi-static (y, psi) at 20 m/s, and the start state adds the disturbance to it."""
     import math as _math
 
-    from railmbs.stability.runs import CriticalSpeedOptions, CriticalSpeedResult, _Runner
+    from railmbs.stability.runs import CriticalSpeedOptions, CriticalSpeedResult, Runner
 
     R, f, ky, kpsi = 1000.0, 1e7, 1e6, 1e6
     veh = restrained_wheelset(_wheelset(), ConicalContact(LAM, L0), LinearCreep(f, f), ky=ky, kpsi=kpsi,
@@ -213,7 +213,7 @@ def test_search_start_states_are_the_curving_state_at_the_run_speed():
     m = assemble(veh, 10.0, route=Route.constant_curve(R))
     A = np.array([[ky, -2 * f], [2 * f * L0 * LAM / R0, kpsi]])
     iy, ipsi = m.index("ws.y"), m.index("ws.yaw")
-    r = _Runner(m, "ws.y", CriticalSpeedOptions(), CriticalSpeedResult(_math.nan, _math.nan, "", 0.1))
+    r = Runner(m, "ws.y", CriticalSpeedOptions(), CriticalSpeedResult(_math.nan, _math.nan, "", 0.1))
     for V in (10.0, 20.0):
         y, psi = np.linalg.solve(A, [-M_WS * V**2 / R, -2 * f * L0**2 / R])
         x = r.steady(V)

@@ -11,7 +11,7 @@ from railmbs.engine import assemble
 from railmbs.engine.pool import ModelPool
 from railmbs.parallel import open_executor
 from railmbs.stability import CriticalSpeedOptions, disturbed_everywhere, nonlinear_critical_speed
-from railmbs.stability.runs import CriticalSpeedResult, _Runner, _worker_run
+from railmbs.stability.runs import CriticalSpeedResult, Runner, _worker_run
 
 OPT = CriticalSpeedOptions(t_run=3.0, speed_step=10.0, resolution=0.5, max_extensions=3)
 
@@ -22,7 +22,7 @@ def wheelset():
 
 
 def _serial_runs(model, tasks):
-    r = _Runner(model, "wheelset.y", OPT, CriticalSpeedResult(math.nan, math.nan, "", OPT.resolution))
+    r = Runner(model, "wheelset.y", OPT, CriticalSpeedResult(math.nan, math.nan, "", OPT.resolution))
     return [r.run(v, x, "t")[:3] for v, x in tasks], r
 
 

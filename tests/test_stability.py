@@ -105,14 +105,14 @@ def test_a_run_derailed_at_a_larger_automatic_step_is_repeated_at_the_reference_
     (numerical derailment, at 1.89 s) while 0.25 ms hunts at 3.6 mm. With the fallback step (what step="auto"
     sets when it chose a step above 0.25 ms) the run is repeated at 0.25 ms, its outcome counts and
     later runs use 0.25 ms."""
-    from railmbs.stability.runs import CriticalSpeedResult, _Runner
+    from railmbs.stability.runs import CriticalSpeedResult, Runner
 
     m = _cut_table_wheelset(cooperrider)
     opt = CriticalSpeedOptions(t_run=2.0, solver="implicit", step=0.02, max_extensions=0)
     x0 = disturbed_everywhere(m, 4.5e-3)
-    plain = _Runner(m, "wheelset.y", opt, CriticalSpeedResult(math.nan, math.nan, "", 1.0))
+    plain = Runner(m, "wheelset.y", opt, CriticalSpeedResult(math.nan, math.nan, "", 1.0))
     assert plain.run(85.0, x0)[0] == "derailed"
-    checked = _Runner(m, "wheelset.y", opt, CriticalSpeedResult(math.nan, math.nan, "", 1.0))
+    checked = Runner(m, "wheelset.y", opt, CriticalSpeedResult(math.nan, math.nan, "", 1.0))
     checked.fallback_step = 2.5e-4
     st, amp, _, _ = checked.run(85.0, x0)
     assert st == "hunting" and amp == pytest.approx(3.6e-3, rel=0.05)
@@ -173,22 +173,22 @@ def test_a_bracket_that_still_hunts_at_the_reference_step_resumes_the_continuati
     reference step (first one resolution step lower) to the v_n of the whole continuation."""
     from dataclasses import replace
 
-    from railmbs.stability.continuation import _continuation_resumed
-    from railmbs.stability.runs import CriticalSpeedResult, StepMismatch, _bisect, _Runner
+    from railmbs.stability.continuation import resume_continuation
+    from railmbs.stability.runs import CriticalSpeedResult, Runner, StepMismatch, bisect_speed
 
     coarse, ref_opt = replace(OPT, solver="implicit", step=1e-3), replace(OPT, solver="implicit", step=2.5e-4)
-    r = _Runner(s1002_wheelset, "ws.y", coarse, CriticalSpeedResult(math.nan, math.nan, "", 1.0))
+    r = Runner(s1002_wheelset, "ws.y", coarse, CriticalSpeedResult(math.nan, math.nan, "", 1.0))
     st, _, x44, _ = r.run(44.0, r.run(50.0, disturbed_everywhere(s1002_wheelset, 4.5e-3))[2])
     assert st == "hunting"
     r.starts[44.5] = x44
     r.verify_step = 2.5e-4
     with pytest.raises(StepMismatch, match=r"with the 1 ms step gave hunting / hunting at 0.25 ms") as why:
-        _bisect(r, 44.0, 44.5, None, "stable hunting")
+        bisect_speed(r, 44.0, 44.5, None, "stable hunting")
     v, x = why.value.hunting_below
     assert v == 44.0 and r.res.states[-2:] == ["hunting (step check)", "hunting (step check)"]
     n = len(r.res.speeds)
-    resumed = _Runner(s1002_wheelset, "ws.y", ref_opt, r.res)
-    _continuation_resumed(resumed, v, x)
+    resumed = Runner(s1002_wheelset, "ws.y", ref_opt, r.res)
+    resume_continuation(resumed, v, x)
     assert r.res.speeds[n] == pytest.approx(44.0 - OPT.resolution)
     assert r.res.status == "converged"
     assert abs(r.res.v_nonlinear - wheelset_continuation.v_nonlinear) <= OPT.resolution

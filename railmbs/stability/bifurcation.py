@@ -9,7 +9,7 @@ import numpy as np
 
 from ..engine import Model
 from .linear import NEUTRAL, LinearStabilityResult, linear_critical_speed
-from .runs import CriticalSpeedOptions, CriticalSpeedResult, _observed, _Runner, _start_hunting
+from .runs import CriticalSpeedOptions, CriticalSpeedResult, Runner, observed_coordinate, start_hunting
 from .search import start_speed
 
 
@@ -43,10 +43,10 @@ def bifurcation_diagram(model: Model, v_min: float, v_max: float, speed_step: fl
     opt = options or CriticalSpeedOptions(speed_step=speed_step)
     v_start = start_speed(lin, v_max, v_start)[0] or v_max
     res = CriticalSpeedResult(float("nan"), lin.v_linear, "continuation", speed_step)
-    obs = _observed(model, observe)
-    runner = _Runner(model, obs, opt, res, progress)
+    obs = observed_coordinate(model, observe)
+    runner = Runner(model, obs, opt, res, progress)
     speeds, amps = [], []
-    x = _start_hunting(runner, v_start)
+    x = start_hunting(runner, v_start)
     v = v_start
     if x is not None:
         speeds.append(v)

@@ -3,24 +3,25 @@ last; once the hunting dies out, bisection between the last hunting and the firs
 (always restarting from the hunting state) down to ``resolution``. A start run that derails is
 repeated a speed step lower, down to ``v_min`` (the message says so); when the first start that does
 not derail does not hunt either, the start's derailment speed is bisected and is the result
-(``derailed``, :func:`~railmbs.stability.runs._start_hunting`). With a pool of
+(``derailed``, :func:`~railmbs.stability.runs.start_hunting`). With a pool of
 workers the bisection tries several speeds per round, all from the lowest hunting state so far.
 The descent itself is sequential (each run starts where the last ended)."""
 
 from __future__ import annotations
 
-from .runs import _bisect, _Runner, _start_hunting
+from .runs import Runner, bisect_speed, start_hunting
 
 START_RAISES = 2  # a first start above the linear speed that does not hunt is repeated up to this many steps higher
 
 
-def _continuation(r: _Runner, v_start: float) -> None:
-    x = _start_hunting(r, v_start, retries=None, raises=START_RAISES)
+def search_by_continuation(r: Runner, v_start: float) -> None:
+    """The continuation method (module docstring) from ``v_start`` (m/s); the result goes into ``r.res``."""
+    x = start_hunting(r, v_start, retries=None, raises=START_RAISES)
     if x is not None:
         _descend(r, r.started, x, r.opt.speed_step)
 
 
-def _descend(r: _Runner, v_hi: float, x_hi, first_step: float) -> None:
+def _descend(r: Runner, v_hi: float, x_hi, first_step: float) -> None:
     """From a hunting state ``x_hi`` at ``v_hi`` (m/s): runs ``first_step`` (m/s) lower, then a speed
     step lower each, from the last hunting state, until the hunting dies out; then the bisection."""
     v, dv = v_hi, first_step
@@ -55,10 +56,10 @@ def _descend(r: _Runner, v_hi: float, x_hi, first_step: float) -> None:
             latest[0] = hunting[0]
         return [st for st, _, _ in done]
 
-    _bisect(r, v, v_hi, hunts, "stable hunting", hunts_many=hunts_many)
+    bisect_speed(r, v, v_hi, hunts, "stable hunting", hunts_many=hunts_many)
 
 
-def _continuation_resumed(r: _Runner, v_hi: float, x_hi) -> None:
+def resume_continuation(r: Runner, v_hi: float, x_hi) -> None:
     """Continuation at the reference step after the automatic step's bracket did not hold because the
     motion still hunted at its lower end (:class:`~railmbs.stability.runs.StepMismatch`): the descent
     goes on from that hunting state, first one resolution step lower (the critical speed at the

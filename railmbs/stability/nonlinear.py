@@ -23,20 +23,20 @@ import numpy as np
 from .. import __version__
 from ..engine import Model, choose_implicit_step
 from ..engine.stepsize import REFERENCE_STEP
-from .continuation import _continuation, _continuation_resumed
+from .continuation import resume_continuation, search_by_continuation
 from .fold_search import fold_search
 from .orbit import OrbitOptions, orbit_options_from, orbit_search
-from .ramping import RampRun, _ramping, extrapolate_ramp
+from .ramping import RampRun, extrapolate_ramp, search_by_ramping
 from .runs import (
     CriticalSpeedOptions,
     CriticalSpeedResult,
+    Runner,
     StepMismatch,
-    _observed,
-    _Runner,
     classify,
     disturbed_everywhere,
+    observed_coordinate,
 )
-from .sweep import _sweep
+from .sweep import search_by_sweep
 
 METHODS = ("continuation", "ramping", "sweep", "orbit")
 ROUGH_TABLE = 0.02  # relative slope change per table row above which the orbit method's result says so
@@ -91,9 +91,9 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
     import exudyn
 
     res.versions = {"railmbs": __version__, "exudyn": exudyn.config.Version()}
-    obs = _observed(model, observe)
+    obs = observed_coordinate(model, observe)
     res.run["observe"] = obs
-    runner = _Runner(model, obs, opt, res, progress)
+    runner = Runner(model, obs, opt, res, progress)
     # the orbit method's targeted search starts with a run-based continuation (its seeds)
     seeded = method != "orbit" or (orbit or OrbitOptions()).search == "targeted"
     if opt.step == "auto" and seeded:
@@ -120,7 +120,7 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
         runner.verify_step = REFERENCE_STEP if method != "orbit" else None
     res.run["simulated_s"] = 0.0
     wall = time.perf_counter()
-    methods = {"continuation": _continuation, "ramping": _ramping, "sweep": _sweep}
+    methods = {"continuation": search_by_continuation, "ramping": search_by_ramping, "sweep": search_by_sweep}
     try:
         if method == "orbit":
             _orbit(runner, v_start, orbit)
@@ -132,11 +132,11 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
                 # the result): continuation goes on at the reference step from the check's hunting state
                 # when the motion still hunted at the bracket's lower end; otherwise the whole search again
                 res.run["step_mismatch"] = str(why)
-                runner = _Runner(model, obs, replace(opt, step=REFERENCE_STEP), res, progress, pool)
+                runner = Runner(model, obs, replace(opt, step=REFERENCE_STEP), res, progress, pool)
                 res.status, res.message, res.v_nonlinear = "not_found", "", float("nan")
                 if method == "continuation" and why.hunting_below is not None:
                     res.run["step_mismatch_resumed_m_s"] = why.hunting_below[0]
-                    _continuation_resumed(runner, *why.hunting_below)
+                    resume_continuation(runner, *why.hunting_below)
                 else:
                     res.v_derailment = float("nan")
                     res.run.pop("derailed_starts", None)
@@ -212,14 +212,14 @@ def _check_above_linear(res: CriticalSpeedResult) -> None:
 SEEDS = 3  # hunting states of the seeding continuation (the lowest speeds) the targeted search may try
 
 
-def _continuation_seeds(r: _Runner, v_start: float) -> list[tuple[float, np.ndarray]]:
+def _continuation_seeds(r: Runner, v_start: float) -> list[tuple[float, np.ndarray]]:
     """Run the continuation (the result's run records, kept in ``res.run["seeding_continuation"]``) and
     return its hunting states at the SEEDS lowest speeds, lowest first. No bisection: the descent's
     speed steps are the resolution (the orbits take over from its lowest hunting state)."""
     full = r.opt
     r.opt = replace(full, resolution=max(full.resolution, full.speed_step))
     try:
-        _continuation(r, v_start)
+        search_by_continuation(r, v_start)
     except StepMismatch as why:  # not raised without verify_step; kept for safety
         r.res.message = str(why)
     finally:
@@ -237,7 +237,7 @@ def _continuation_seeds(r: _Runner, v_start: float) -> list[tuple[float, np.ndar
     return [(v, lowest[v]) for v in sorted(lowest)[:SEEDS]]
 
 
-def _orbit(r: _Runner, v_start: float, orbit: OrbitOptions | None) -> None:
+def _orbit(r: Runner, v_start: float, orbit: OrbitOptions | None) -> None:
     v_lin = r.res.v_linear if math.isfinite(r.res.v_linear) else None
     opt = orbit or orbit_options_from(r.opt, v_start, v_lin)
     r.res.run["orbit_options"] = asdict(opt)

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..engine import simulate
-from .runs import _bisect, _Runner, _start_hunting
+from .runs import Runner, bisect_speed, start_hunting
 
 RAMP_CHUNK = 5.0  # s: a ramp is integrated in pieces of this length and stops once the motion has died
 RAMP_PEAK_WINDOW = 10.0  # s before the motion died in which the envelope's peak is sought
@@ -44,7 +44,7 @@ class RampRun:
     states: list = field(default_factory=list)
 
 
-def _ramp(r: _Runner, x0: np.ndarray, v_start: float, rate: float) -> RampRun:
+def _ramp(r: Runner, x0: np.ndarray, v_start: float, rate: float) -> RampRun:
     """One ramp from the hunting state x0, integrated piecewise (each piece continues from the last
     state and speed) until the running amplitude of the observed coordinate stays below the decay
     threshold for 0.5 s, the speed reaches v_min, or the run derails or fails."""
@@ -86,8 +86,9 @@ def _ramp(r: _Runner, x0: np.ndarray, v_start: float, rate: float) -> RampRun:
     return ramp
 
 
-def _ramping(r: _Runner, v_start: float) -> None:
-    x0 = _start_hunting(r, v_start)
+def search_by_ramping(r: Runner, v_start: float) -> None:
+    """The ramping method (module docstring) from ``v_start`` (m/s); the result goes into ``r.res``."""
+    x0 = start_hunting(r, v_start)
     if x0 is None:
         return
     ramps = []
@@ -132,7 +133,7 @@ def _ramping(r: _Runner, v_start: float) -> None:
                           "and do not extrapolate")
 
 
-def _ramp_holds(r: _Runner, v_start: float, ramp: RampRun) -> None:
+def _ramp_holds(r: Runner, v_start: float, ramp: RampRun) -> None:
     """Bisection, between the speed where ``ramp``'s motion died and v_start, for the lowest speed at
     which a run at constant speed from the ramp's state recorded there is sustained: upwards from the
     ramp's collapse in steps of ``speed_step`` to the first sustained run, then bisection."""
@@ -160,7 +161,7 @@ def _ramp_holds(r: _Runner, v_start: float, ramp: RampRun) -> None:
         if st == "hunting":
             break
         v_lo, v = v, v + r.opt.speed_step
-    _bisect(r, v_lo, min(v, v_start), hunts,
+    bisect_speed(r, v_lo, min(v, v_start), hunts,
             f"runs at constant speed from the {ramp.rate} m/s^2 ramp's states sustain hunting", hunts_many=hunts_many)
 
 

@@ -76,7 +76,9 @@ class CriticalSpeedResult:
                 fh.write(f"{v:.6g},{a:.6g},{s}\n")
 
 
-def _observed(model: Model, observe: str | None) -> str:
+def observed_coordinate(model: Model, observe: str | None) -> str:
+    """The coordinate a search watches: ``observe`` (checked to exist), by default the first
+    wheelset's lateral displacement."""
     if observe is not None:
         model.index(observe)
         return observe
@@ -153,17 +155,21 @@ class StepMismatch(RuntimeError):
         self.hunting_below = hunting_below
 
 
-class _Runner:
+class Runner:
+    """Runs of one search at constant speeds, classified (:func:`classify`) and recorded in ``result``:
+    the model, the observed coordinate, the options, the progress callback and an optional pool of
+    workers for independent runs; keeps the start and hunting states the methods continue from."""
+
     def __init__(self, model: Model, observe: str, opt: CriticalSpeedOptions, result: CriticalSpeedResult,
                  progress=None, pool=None):
         self.model, self.observe, self.opt, self.res, self.progress = model, observe, opt, result, progress
-        self.started = None  # speed (m/s) at which _start_hunting's run started
+        self.started = None  # speed (m/s) at which start_hunting's run started
         self.pool = pool  # a railmbs.engine.pool.ModelPool for run_many, or None
         # step (s) at which a run that derailed or failed at an automatically chosen larger step is
         # repeated before its outcome counts (None: no repetition)
         self.fallback_step: float | None = None
         # step (s) at which the final bracket of a search run at a larger automatic step is checked
-        # (None: no check; see _bisect)
+        # (None: no check; see bisect_speed)
         self.verify_step: float | None = None
         self.starts: dict[float, np.ndarray] = {}  # the start state of the latest run at each speed (m/s)
         self.hunting: list[tuple[float, np.ndarray]] = []  # (speed m/s, final state) of every hunting run
@@ -304,17 +310,17 @@ class _Runner:
 
 def _worker_run(model: Model, opt: CriticalSpeedOptions, observe: str, v: float, state: np.ndarray, position: float,
                 tag: str, fallback_step: float | None = None) -> tuple[str, float, np.ndarray, str, float, bool]:
-    """One :meth:`_Runner.run` on a worker's model from route ``position`` (m): (state, amplitude,
+    """One :meth:`Runner.run` on a worker's model from route ``position`` (m): (state, amplitude,
     final state, the run's label, simulated s, whether it fell back to ``fallback_step``)."""
     model.speed.s0 = float(position)
-    r = _Runner(model, observe, opt, CriticalSpeedResult(float("nan"), float("nan"), "", opt.resolution))
+    r = Runner(model, observe, opt, CriticalSpeedResult(float("nan"), float("nan"), "", opt.resolution))
     r.fallback_step = fallback_step
     st, amp, x, _ = r.run(v, state, tag)
     return (st, float(amp), x, r.res.states[-1], float(r.res.run.get("simulated_s", 0.0)),
             "step_fallback" in r.res.run)
 
 
-def _start_hunting(r: _Runner, v_start: float, retries: int | None = 0, raises: int = 0):
+def start_hunting(r: Runner, v_start: float, retries: int | None = 0, raises: int = 0):
     """Final state of a run from the start disturbance at ``v_start`` (m/s) if it hunts, else None
     with the reason in the result. With ``retries`` (None: no limit above ``v_min``), a start run
     that derails is repeated up to that many times ``speed_step`` lower (a violent limit cycle far
@@ -385,7 +391,7 @@ def _start_hunting(r: _Runner, v_start: float, retries: int | None = 0, raises: 
     return x
 
 
-def _derailment_speed(r: _Runner, v_lo: float, v_hi: float):
+def _derailment_speed(r: Runner, v_lo: float, v_hi: float):
     """Bisect [``v_lo`` (the start does not derail, does not hunt), ``v_hi`` (it derails)] (m/s) to
     the resolution with runs from the start disturbance: (speed, state, final state) of the first run
     that hunts, or (``v_lo``, ``derailed``, None) with ``r.res.v_derailment`` the lowest speed at
@@ -402,7 +408,7 @@ def _derailment_speed(r: _Runner, v_lo: float, v_hi: float):
     return v_lo, "derailed", None
 
 
-def _bisect(r: _Runner, v_lo: float, v_hi: float, hunts, describe: str, hunts_many=None, per_speed: int = 1):
+def bisect_speed(r: Runner, v_lo: float, v_hi: float, hunts, describe: str, hunts_many=None, per_speed: int = 1):
     """Shrink [v_lo (no hunting), v_hi (hunting)] to the resolution; ``hunts(v)`` returns the state
     (``hunting``, ``decayed``, ``derailed``, ``failed``) of the run(s) at v.
 

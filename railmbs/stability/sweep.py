@@ -3,7 +3,7 @@
 ("first" method); ``extended`` adds smaller and larger disturbances of both signs. Refined by
 bisection. With a pool of workers (``workers`` of the search) the start states of a speed run as
 many at a time as there are workers (the next ones only if none decided), and bisection rounds try
-several speeds (:func:`~railmbs.stability.runs._bisect`); a speed's
+several speeds (:func:`~railmbs.stability.runs.bisect_speed`); a speed's
 outcome is decided as in one process (the first start state in order that hunts, derails or
 fails), so the runs that one process would have skipped change nothing."""
 
@@ -11,15 +11,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from .runs import _bisect, _Runner, start_disturbances
+from .runs import Runner, bisect_speed, start_disturbances
 
 
-def _sweep_states(r: _Runner, v: float) -> list[np.ndarray]:
+def _sweep_states(r: Runner, v: float) -> list[np.ndarray]:
     """The start states at ``v`` (m/s): each start disturbance from the steady motion at that speed."""
     return [r.disturbed(v, a) for a in start_disturbances(r.opt)]
 
 
-def _sweep(r: _Runner, v_start: float) -> None:
+def search_by_sweep(r: Runner, v_start: float) -> None:
+    """The sweep method (module docstring) from ``v_start`` (m/s); the result goes into ``r.res``."""
     def decide(outcomes):
         for st, _, x in outcomes:
             if st in ("derailed", "failed"):
@@ -63,6 +64,6 @@ def _sweep(r: _Runner, v_start: float) -> None:
         if st != "hunting":
             break
         v_hi = v
-    _bisect(r, v, v_hi, lambda vv: hunts_at(vv)[0],
+    bisect_speed(r, v, v_hi, lambda vv: hunts_at(vv)[0],
             f"hunting from {'some' if r.opt.extended else 'the'} initial condition(s)",
             hunts_many=lambda vs: [d[0] for d in hunts_many(vs)], per_speed=len(start_disturbances(r.opt)))
