@@ -73,21 +73,22 @@ def _orbit(v, mu, stable, amplitude=7.7e-3, period=0.2125):
 
 def test_run_length_follows_the_departure_from_the_unstable_orbits():
     """The runs last twice the time a deviation needs to grow from the kick to the orbit's amplitude at
-    the slowest rate among the unstable orbits between the run's speed and the end (the car's branch,
-    measured: NS pair 0.870 +- 0.503i at 57.81 m/s, period 0.2125 s), at least confirm_time, at most
-    END_RUN_MAX; unknown without such orbits."""
+    the rate of the unstable orbit between the run's speed and the end nearest the run's speed (the
+    car's branch, measured: NS pair 0.870 +- 0.503i at 57.81 m/s, period 0.2125 s), at least
+    confirm_time, at most END_RUN_MAX; unknown without such orbits."""
     stable = _orbit(57.9, [0.99], True)
     br = Branch("branch 1", "test", [_orbit(57.5, [1.05 * np.exp(0.52j)], False),
                                      _orbit(57.7, [1.01 * np.exp(0.52j)], False), stable])
     end = StableEnd(57.81, "NS", False, "neimark-sacker", stable, br)
     opt = OrbitOptions(confirm_time=20.0)
     t, why = run_length(end, 57.31, opt)
-    rate = np.log(1.01) / 0.2125  # the slower of the two
+    rate = np.log(1.05) / 0.2125  # the orbit at 57.5 m/s, nearest the run's speed
     assert kick_size(end) == pytest.approx(5e-4)
-    assert t == pytest.approx(min(END_RUN_MAX, 2 * np.log(7.7e-3 / 5e-4) / rate))
-    assert "grows at" in why
-    t_fast, _ = run_length(end, 57.6, opt)  # only the orbit at 57.7 lies between: the same
-    assert t_fast == pytest.approx(t)
+    assert t == pytest.approx(max(20.0, 2 * np.log(7.7e-3 / 5e-4) / rate))
+    assert "57.50 m/s grows at" in why
+    t_slow, why = run_length(end, 57.6, opt)  # only the orbit at 57.7 m/s lies between: it departs slowly
+    assert t_slow == pytest.approx(min(END_RUN_MAX, 2 * np.log(7.7e-3 / 5e-4) / (np.log(1.01) / 0.2125)))
+    assert t_slow > t and "57.70 m/s" in why
     quick = Branch("branch 1", "test", [_orbit(57.5, [1.5], False), stable])
     t_quick, _ = run_length(StableEnd(57.81, "NS", False, "neimark-sacker", stable, quick), 57.31, opt)
     assert t_quick == 20.0  # leaving takes 2 s: confirm_time

@@ -30,6 +30,7 @@ import numpy as np
 
 from ..engine.flow import flow
 from ..options import OrbitOptions
+from ..status import Status
 from .branches import SETTLED_KINDS, SWITCH_KICK, StableEnd  # noqa: F401 - SETTLED_KINDS re-exported
 from .runs import classify, disturbed_everywhere
 from .shooting import OrbitProblem
@@ -72,21 +73,22 @@ def kick_size(end: StableEnd) -> float:
 
 def run_length(end: StableEnd, V: float, opt: OrbitOptions) -> tuple[float, str]:
     """(length s, why) of the runs at ``V`` (m/s) below ``end``: ``opt.confirm_time``, or twice the time
-    the fastest-growing deviation of the unstable orbits of the same branch between V and the end
-    needs to grow from the kick (:func:`kick_size`) to the end orbit's amplitude (the slowest of them: the one nearest
-    the end decides), at most END_RUN_MAX."""
+    the fastest-growing deviation of an unstable orbit of the same branch needs to grow from the kick
+    (:func:`kick_size`) to the end orbit's amplitude, at most END_RUN_MAX; the orbit is the one between
+    V and the end nearest V (the departure is slower nearer the end, so its rate errs on the long side)."""
     br, p = end.branch, end.orbit
-    rates = [float(np.max(q.floquet_exponents)) for q in (br.points if br is not None else [])
-             if not q.stable and q.stability == "multipliers" and V <= q.speed < end.speed and q.multipliers.size]
-    rates = [r for r in rates if r > 0]
-    if not rates:
+    below = [q for q in (br.points if br is not None else [])
+             if not q.stable and q.stability == "multipliers" and V <= q.speed < end.speed and q.multipliers.size
+             and np.max(q.floquet_exponents) > 0]
+    if not below:
         return opt.confirm_time, ("no unstable orbit with multipliers between it and the end: its rate of "
                                   "departure unknown")
-    rate = min(rates)
+    q = min(below, key=lambda q: q.speed)  # the nearest to V: its rate is V's, or a little less (nearer the end)
+    rate = float(np.max(q.floquet_exponents))
     need = 2.0 * np.log(p.amplitude / kick_size(end)) / rate
     t = float(min(END_RUN_MAX, max(opt.confirm_time, need)))
-    why = (f"the slowest departure from the unstable orbits below the end grows at {rate:.3g} 1/s, so leaving "
-           f"the orbit takes about {need / 2:.1f} s")
+    why = (f"the departure from the unstable orbit at {q.speed:.2f} m/s grows at {rate:.3g} 1/s, so leaving it "
+           f"takes about {need / 2:.1f} s")
     if need > END_RUN_MAX:
         why += f", longer than half the longest run ({END_RUN_MAX:g} s): a run still near it may be taken for hunting"
     return t, why
@@ -129,17 +131,17 @@ def settle_end(prob: OrbitProblem, end: StableEnd, opt: OrbitOptions) -> Settled
         verdict, amp, x = _run(prob, p.state + sign * kick, V, t, opt.decay_threshold)
         record.append({"speed_m_s": V, "start": start, "length_s": t, "verdict": verdict, "amplitude_m": amp})
         if verdict in ("derailed", "failed"):
-            return out(end.speed, "unreliable", f"a run at {V:.2f} m/s from {start} {verdict}: what follows below "
+            return out(end.speed, Status.UNRELIABLE, f"a run at {V:.2f} m/s from {start} {verdict}: what follows below "
                                                 f"the end is not decided")
         if verdict in ("growing", "decaying"):
-            return out(end.speed, "unreliable", f"a run at {V:.2f} m/s from {start} is still {verdict} after "
+            return out(end.speed, Status.UNRELIABLE, f"a run at {V:.2f} m/s from {start} is still {verdict} after "
                                                 f"{(END_EXTENSIONS + 1) * t:g} s ({amp * 1e3:.3f} mm; {why})")
         if verdict == "hunting" and sustained is None:
             sustained = (amp, x)
     said = (f"runs of {t:g} s at {V:.2f} m/s (the end's speed - {dv:g} m/s) from the stable orbit next to it "
             f"({p.amplitude * 1e3:.2f} mm), kicked +-{size * 1e3:.3g} mm ({why})")
     if sustained is None:
-        return out(end.speed, "converged", f"{said} both die out: no stable motion continues below it, so v_n is "
+        return out(end.speed, Status.CONVERGED, f"{said} both die out: no stable motion continues below it, so v_n is "
                                            f"the end's speed (to {dv:g} m/s)")
     # another attractor below the end (a torus, a period-2 or asymmetric orbit): follow it down by runs
     amp, x = sustained
@@ -148,7 +150,7 @@ def settle_end(prob: OrbitProblem, end: StableEnd, opt: OrbitOptions) -> Settled
     while True:
         v = v_hunt - dv
         if v < opt.v_min:
-            return out(v_hunt, "not_found", f"{found}, which persists down to v_min = {opt.v_min} m/s "
+            return out(v_hunt, Status.NOT_FOUND, f"{found}, which persists down to v_min = {opt.v_min} m/s "
                                             f"({a_hunt * 1e3:.3f} mm at {v_hunt:.2f} m/s)")
         verdict, a, xx = _run(prob, x, v, t, opt.decay_threshold)
         record.append({"speed_m_s": v, "start": f"the hunting state at {v_hunt:.2f} m/s", "length_s": t,
@@ -157,9 +159,9 @@ def settle_end(prob: OrbitProblem, end: StableEnd, opt: OrbitOptions) -> Settled
             break
         v_hunt, a_hunt, x = v, a, xx
     if verdict != "decayed":
-        return out(v_hunt, "unreliable", f"{found}, followed down by runs to {v_hunt:.2f} m/s; the run at "
+        return out(v_hunt, Status.UNRELIABLE, f"{found}, followed down by runs to {v_hunt:.2f} m/s; the run at "
                                          f"{v:.2f} m/s ends {verdict}")
-    return out(v_hunt, "converged", f"{found} (below the end the branch's orbit is unstable, so another motion: "
+    return out(v_hunt, Status.CONVERGED, f"{found} (below the end the branch's orbit is unstable, so another motion: "
                                     f"quasi-periodic, period-k or asymmetric), followed down by runs {dv:g} m/s "
                                     f"at a time: it hunts at {v_hunt:.2f} m/s ({a_hunt * 1e3:.3f} mm) and dies out "
                                     f"at {v:.2f} m/s, so v_n = {v_hunt:.2f} m/s by runs (to {dv:g} m/s)")
