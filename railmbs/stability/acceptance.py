@@ -7,6 +7,7 @@ import math
 from dataclasses import dataclass, field
 
 from ..engine import assemble
+from ..status import Status
 from .linear import linear_critical_speed
 from .nonlinear import CriticalSpeedOptions, CriticalSpeedResult, nonlinear_critical_speed
 
@@ -19,7 +20,7 @@ class AcceptanceSpeedResult:
     v_acceptance: float
     worst: dict
     cases: list = field(default_factory=list)
-    status: str = "not_found"
+    status: str = Status.NOT_FOUND
     message: str = ""
 
 
@@ -39,13 +40,13 @@ def acceptance_speed(build, ranges: dict, method: str = "continuation", v_min: f
         res: CriticalSpeedResult = nonlinear_critical_speed(model, method, v_start=v_start, v_linear=lin.v_linear,
                                                             options=options)
         cases.append((params, res))
-    good = [(p, r) for p, r in cases if r.status == "converged" and math.isfinite(r.v_nonlinear)]
+    good = [(p, r) for p, r in cases if r.status == Status.CONVERGED and math.isfinite(r.v_nonlinear)]
     out = AcceptanceSpeedResult(float("nan"), {}, cases)
     if not good:
         out.message = "no parameter combination gave a converged critical speed"
         return out
     p, r = min(good, key=lambda pr: pr[1].v_nonlinear)
     out.v_acceptance, out.worst = r.v_nonlinear, p
-    out.status = "converged" if len(good) == len(cases) else "partial"
+    out.status = Status.CONVERGED if len(good) == len(cases) else Status.PARTIAL
     out.message = (f"minimum v_n {r.v_nonlinear:.2f} m/s at {p}; {len(good)} of {len(cases)} combinations converged")
     return out

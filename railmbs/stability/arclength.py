@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..options import OrbitOptions
+from ..status import Status
 from .branches import Branch, turns_at
 from .events import analyse_branch
 from .seeding import seed_from_run, solve_at_speed
@@ -188,23 +189,23 @@ def follow_branch(prob: OrbitProblem, p0: OrbitPoint, direction: float, opt: Orb
         if back is not None:
             return pts, (f"turned back onto its own orbits near {q.speed:.2f} m/s (at {back.speed:.2f} m/s, "
                          f"{back.amplitude * 1e3:.2f} mm; a branch point, where the corrector went back along "
-                         f"the same orbits)"), "converged"
+                         f"the same orbits)"), Status.CONVERGED
         if q.amplitude < opt.min_amplitude or (q.section_value - eq) * (pts[-2].section_value - eq if len(pts) > 1
                                                                        else p0.section_value - eq) < 0:
             # shrunk to, or passed through, the stationary solution (the section value changed sign)
             return pts, (f"reached the stationary solution (amplitude {q.amplitude * 1e3:.3f} mm) at "
-                         f"{q.speed:.2f} m/s: a Hopf point"), "converged"
+                         f"{q.speed:.2f} m/s: a Hopf point"), Status.CONVERGED
         if past_fold is not None:
             k_low = int(np.argmin([p.speed for p in pts]))
             if q.speed >= min(pts[k_low].speed, p0.speed) + past_fold and k_low <= len(pts) - 3 and \
                     pts[k_low].speed < p0.speed:
                 return pts, (f"turned at {pts[k_low].speed:.3f} m/s and rose {q.speed - pts[k_low].speed:.2f} m/s "
-                             f"above it (the targeted search stops {past_fold:g} m/s past the fold)"), "converged"
+                             f"above it (the targeted search stops {past_fold:g} m/s past the fold)"), Status.CONVERGED
         if v_min is not None and q.speed < v_min:
-            return pts, f"left the speed range below v_min = {v_min} m/s", "converged"
+            return pts, f"left the speed range below v_min = {v_min} m/s", Status.CONVERGED
         if v_max is not None and q.speed > v_max:
-            return pts, f"left the speed range above v_max = {v_max} m/s", "converged"
-    return pts, f"stopped after {opt.max_points} orbits", "converged"
+            return pts, f"left the speed range above v_max = {v_max} m/s", Status.CONVERGED
+    return pts, f"stopped after {opt.max_points} orbits", Status.CONVERGED
 
 
 def continue_branch(prob: OrbitProblem, p0: OrbitPoint, opt: OrbitOptions, name: str, seed: str,

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..status import Status
 from .shooting import OrbitPoint
 
 FOLD_TANGENT = 1e-3  # |dV/ds| (scaled) one side of a fold must exceed
@@ -50,7 +51,7 @@ class Branch:
     points: list = field(default_factory=list)
     bifurcations: list = field(default_factory=list)
     ends: tuple = ("", "")
-    status: str = "converged"
+    status: str = Status.CONVERGED
     message: str = ""
 
     @property

@@ -9,6 +9,7 @@ The descent itself is sequential (each run starts where the last ended)."""
 
 from __future__ import annotations
 
+from ..status import Status
 from .runs import Runner, bisect_speed, start_hunting
 
 START_RAISES = 2  # a first start above the linear speed that does not hunt is repeated up to this many steps higher
@@ -28,7 +29,7 @@ def _descend(r: Runner, v_hi: float, x_hi, first_step: float) -> None:
     while True:
         v, dv = v - dv, r.opt.speed_step
         if v < r.opt.v_min:
-            r.res.status = "not_found"
+            r.res.status = Status.NOT_FOUND
             r.res.message = f"hunting persists down to v_min = {r.opt.v_min} m/s"
             r.res.v_nonlinear = float(v_hi)
             return

@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..options import OrbitOptions
+from ..status import Status
 from .branches import Bifurcation, Branch, turns_at
 from .shooting import OrbitPoint, OrbitProblem, SolveError
 
@@ -18,8 +19,8 @@ def analyse_branch(prob: OrbitProblem, br: Branch, n_down: int, statuses: tuple,
     its orbit ``n_down``; stability inferred where the multipliers are unreliable."""
     pts = br.points
     why_down, why_up = br.ends
-    bad = [s for s in statuses if s != "converged"]
-    br.status = bad[0] if bad else "converged"
+    bad = [s for s in statuses if s != Status.CONVERGED]
+    br.status = bad[0] if bad else Status.CONVERGED
     br.message = f"low end: {why_down}; high end: {why_up}"
     for i, q in enumerate(pts):
         if q.note:  # the gap lies between q and its neighbour towards p0

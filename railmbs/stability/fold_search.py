@@ -34,6 +34,7 @@ import numpy as np
 from ..engine import Model
 from ..engine.flow import flow
 from ..options import OrbitOptions
+from ..status import Status
 from .arclength import complete_multipliers, follow_branch
 from .branches import SETTLED_KINDS, Branch, OrbitSearch, branch_listing, lowest_stable
 from .events import analyse_branch
@@ -89,7 +90,7 @@ def _fold_search(prob: OrbitProblem, seeds: list, opt: OrbitOptions, progress) -
         complete_multipliers(prob, pts)
         br = Branch(name, label, pts,
                     ends=(why, "the seed (the targeted search follows the branch towards lower speeds only)"))
-        analyse_branch(prob, br, len(down), (status, "converged"), opt, seed_stable=True)
+        analyse_branch(prob, br, len(down), (status, Status.CONVERGED), opt, seed_stable=True)
         branches.append(br)
         log.append(f"{label}: seeds {name} (amplitude {p0.amplitude * 1e3:.2f} mm, period {p0.period:.4f} s, "
                    f"{len(br.points)} orbits down to {br.speeds.min():.2f} m/s)")
@@ -97,22 +98,22 @@ def _fold_search(prob: OrbitProblem, seeds: list, opt: OrbitOptions, progress) -
         if best.trusted or best.kind in SETTLED_KINDS:
             break
     if not branches:
-        return OrbitSearch([], float("nan"), "not_found", "no seed gave a periodic orbit: " + "; ".join(log), log,
+        return OrbitSearch([], float("nan"), Status.NOT_FOUND, "no seed gave a periodic orbit: " + "; ".join(log), log,
                            prob.runs, prob.simulated)
     end = lowest_stable(branches)
     v, what = end.speed, end.description
     listing = branch_listing(branches, low_end=True)
     if not np.isfinite(v):
-        return OrbitSearch(branches, float("nan"), "not_found", f"{what}. Branches: {listing}", log, prob.runs,
+        return OrbitSearch(branches, float("nan"), Status.NOT_FOUND, f"{what}. Branches: {listing}", log, prob.runs,
                            prob.simulated)
     if not end.trusted and end.kind in SETTLED_KINDS:
         return settled_search(branches, end, settle_end(prob, end, opt), listing, log, prob)
     if not end.trusted:
-        return OrbitSearch(branches, float(v), "unreliable",
+        return OrbitSearch(branches, float(v), Status.UNRELIABLE,
                            f"v_n = {v:.3f} m/s, set by {what}, not a located fold. Branches: {listing}", log,
                            prob.runs, prob.simulated)
     verdict, note = confirm_below(prob, branches, v, opt)
-    status = "converged" if verdict else "unreliable"
+    status = Status.CONVERGED if verdict else Status.UNRELIABLE
     msg = f"v_n = {v:.3f} m/s, set by {what}; {note}. Branches: {listing}"
     return OrbitSearch(branches, float(v), status, msg, log, prob.runs, prob.simulated)
 

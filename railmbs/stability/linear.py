@@ -10,6 +10,7 @@ from scipy.optimize import brentq
 
 from ..engine import Model, linearise, steady_state
 from ..engine.derailment import worst_y_over_q
+from ..status import Status
 
 NEUTRAL = 1e-5  # 1/s: default |Re| below which a mode counts as neutral (rigid-body or undamped modes)
 
@@ -44,7 +45,7 @@ class LinearStabilityResult:
     speeds: np.ndarray
     eigenvalues: list
     hopf: list = field(default_factory=list)
-    status: str = "not_found"
+    status: str = Status.NOT_FOUND
     message: str = ""
     neutral: float = NEUTRAL
     y_over_q: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -213,7 +214,7 @@ def linear_critical_speed(model: Model, v_min: float = 5.0, v_max: float = 150.0
         res.hopf.append(HopfPoint(float(vh), float(abs(ev[k].imag) / (2 * np.pi)), 1 if g[i] <= 0 else -1, mode,
                                   model.free_names))
     if np.isfinite(res.v_linear):
-        res.status = "converged"
+        res.status = Status.CONVERGED
         h = min((h for h in res.hopf if h.direction > 0), key=lambda h: h.speed)
         res.message = f"steady motion loses stability at {h.speed:.2f} m/s ({h.frequency:.2f} Hz)"
     elif g[0] > 0:

@@ -23,6 +23,7 @@ import numpy as np
 from .. import __version__
 from ..engine import Model, choose_implicit_step
 from ..engine.stepsize import REFERENCE_STEP
+from ..status import Status
 from .continuation import resume_continuation, search_by_continuation
 from .fold_search import fold_search
 from .orbit import OrbitOptions, orbit_options_from, orbit_search
@@ -133,7 +134,7 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
                 # when the motion still hunted at the bracket's lower end; otherwise the whole search again
                 res.run["step_mismatch"] = str(why)
                 runner = Runner(model, obs, replace(opt, step=REFERENCE_STEP), res, progress, pool)
-                res.status, res.message, res.v_nonlinear = "not_found", "", float("nan")
+                res.status, res.message, res.v_nonlinear = Status.NOT_FOUND, "", float("nan")
                 if method == "continuation" and why.hunting_below is not None:
                     res.run["step_mismatch_resumed_m_s"] = why.hunting_below[0]
                     resume_continuation(runner, *why.hunting_below)
@@ -143,14 +144,14 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
                     res.run.pop("raised_starts", None)
                     methods[method](runner, v_start)
     except Exception as exc:  # noqa: BLE001 - keep what was computed, report the failure
-        res.status, res.message = "failed", f"{type(exc).__name__}: {exc}"
+        res.status, res.message = Status.FAILED, f"{type(exc).__name__}: {exc}"
     finally:
         if pool is not None:
             pool.close()
     if res.run.get("derailed_starts"):
         res.message += ("; the start run derailed at " + ", ".join(f"{v:.2f}" for v in res.run["derailed_starts"])
                         + " m/s and was repeated lower")
-    if res.run.get("raised_starts") and res.status != "not_found":
+    if res.run.get("raised_starts") and res.status != Status.NOT_FOUND:
         res.message += ("; the start did not hunt at " + ", ".join(f"{v:.2f}" for v in res.run["raised_starts"])
                         + " m/s (above the linear critical speed) and was repeated higher")
     if "step_choice" in res.run:
@@ -180,12 +181,12 @@ def _check_threshold(res: CriticalSpeedResult, opt: CriticalSpeedOptions) -> Non
     marks where the motion crosses that option, not where it dies: ``unreliable``, with the advice.
     (Measured: the Cooperrider truck at R = 1800 m with the default 0.1 mm gave 36.95 m/s, hunting
     0.1004 mm there and 'decayed' at 0.0991 mm; with 1e-6 m, 33.38 m/s.)"""
-    if res.status != "converged" or not math.isfinite(res.v_nonlinear):
+    if res.status != Status.CONVERGED or not math.isfinite(res.v_nonlinear):
         return
     at = [a for v, a, st in zip(res.speeds, res.amplitudes, res.states, strict=False)
           if abs(v - res.v_nonlinear) < 1e-9 and st.startswith("hunting")]
     if at and max(at) < NEAR_THRESHOLD * opt.decay_threshold:
-        res.status = "unreliable"
+        res.status = Status.UNRELIABLE
         res.message += (f"; the hunting amplitude at v_n ({max(at) * 1e3:.4f} mm) is within a factor "
                         f"{NEAR_THRESHOLD:g} of decay_threshold ({opt.decay_threshold * 1e3:g} mm): v_n marks where "
                         f"the motion shrinks below that option, not where it dies; lower decay_threshold (curving "
@@ -200,10 +201,10 @@ def _check_above_linear(res: CriticalSpeedResult) -> None:
     settled (a transient still decaying towards another motion). ``unreliable``, with the advice.
     (Measured: the RSGEO Cooperrider truck on straight track with the curve options, 8 s runs from
     115.73 m/s, linear 110.22 m/s: 'v_n' 115.73 m/s, the runs below still decaying.)"""
-    if res.status != "converged" or not (math.isfinite(res.v_linear) and math.isfinite(res.v_nonlinear)):
+    if res.status != Status.CONVERGED or not (math.isfinite(res.v_linear) and math.isfinite(res.v_nonlinear)):
         return
     if res.v_nonlinear > res.v_linear + max(res.resolution, ABOVE_LINEAR * res.v_linear):
-        res.status = "unreliable"
+        res.status = Status.UNRELIABLE
         res.message += (f"; v_n lies above the linear critical speed {res.v_linear:.2f} m/s, where the steady "
                         f"motion is unstable: the runs below v_n had not settled (lengthen t_run, raise "
                         f"max_extensions, or start from another state)")
@@ -230,7 +231,7 @@ def _continuation_seeds(r: Runner, v_start: float) -> list[tuple[float, np.ndarr
                                        "amplitudes_m": list(res.amplitudes), "states": list(res.states),
                                        "simulated_s": float(res.run.get("simulated_s", 0.0))}
     res.speeds, res.amplitudes, res.states = [], [], []
-    res.status, res.message, res.v_nonlinear = "not_found", "", float("nan")
+    res.status, res.message, res.v_nonlinear = Status.NOT_FOUND, "", float("nan")
     lowest: dict[float, np.ndarray] = {}
     for v, x in r.hunting:  # the latest state at each speed
         lowest[v] = x
@@ -264,7 +265,7 @@ def _orbit(r: Runner, v_start: float, orbit: OrbitOptions | None) -> None:
                      f"{', '.join(f'{v:.2f}' for v, _ in seeds)} m/s"
         else:
             before = "targeted search: the continuation found no hunting state to seed it"
-    if found is None or found.status != "converged":
+    if found is None or found.status != Status.CONVERGED:
         first = found
         found = orbit_search(r.model, v_start, opt, r.observe, report, seeds=seeds[:1])
         if first is not None:
@@ -293,14 +294,14 @@ def _orbit(r: Runner, v_start: float, orbit: OrbitOptions | None) -> None:
     r.res.v_nonlinear = found.v_nonlinear
     r.res.status, r.res.message = found.status, found.message
     table = getattr(getattr(r.model.vehicle, "contact", None), "table", None)
-    rough = table.roughness() if found.status != "converged" and hasattr(table, "roughness") else 0.0
+    rough = table.roughness() if found.status != Status.CONVERGED and hasattr(table, "roughness") else 0.0
     if rough > ROUGH_TABLE:
         r.res.message += (f". The contact table is rough from row to row (slope changes by {rough:.0%} per row), "
                           f"which leaves the shooting without a usable derivative: smooth it "
                           f"(ContactTable.smoothed, e.g. --param smoothing=1e-4 for the Cooperrider vehicles)")
     errors = [p.monodromy_error for b in found.branches for p in b.points if p.stability != "not computed"]
     median_error = float(np.median(errors)) if errors else 0.0
-    if found.status != "converged" and median_error > opt.shooting.monodromy_tol:
+    if found.status != Status.CONVERGED and median_error > opt.shooting.monodromy_tol:
         r.res.message += (f". The orbits' monodromy matrices are inaccurate (median error {median_error:.2g} "
                           f"at the {opt.shooting.step:g} s step, tolerance {opt.shooting.monodromy_tol:g}): the "
                           f"fixed-step map does not resolve the contact's fastest changes; a smaller step "

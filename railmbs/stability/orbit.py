@@ -39,6 +39,7 @@ import numpy as np
 
 from ..engine import Model
 from ..options import SEARCHES, OrbitOptions  # noqa: F401 - re-exported
+from ..status import Status
 from .arclength import complete_multipliers, continue_branch, follow_branch  # noqa: F401 - re-exported
 from .branches import (  # noqa: F401 - re-exported
     SETTLED_KINDS,
@@ -170,16 +171,16 @@ def _orbit_search(model: Model, v_start: float, options: OrbitOptions | None, ob
     runs = prob.runs if prob else 0
     sim = prob.simulated if prob else 0.0
     if not branches:
-        return OrbitSearch([], float("nan"), "not_found", "no periodic orbit found: " + "; ".join(log), log, runs,
+        return OrbitSearch([], float("nan"), Status.NOT_FOUND, "no periodic orbit found: " + "; ".join(log), log, runs,
                            sim)
     end = lowest_stable(branches)
     listing = branch_listing(branches)
     if not np.isfinite(end.speed):
-        return OrbitSearch(branches, float("nan"), "not_found", f"{end.description}. Branches: {listing}", log, runs,
-                           sim)
+        return OrbitSearch(branches, float("nan"), Status.NOT_FOUND, f"{end.description}. Branches: {listing}", log,
+                           runs, sim)
     if not end.trusted and end.kind in SETTLED_KINDS:
         return settled_search(branches, end, settle_end(prob, end, opt), listing, log, prob)
-    status = "converged" if end.trusted else "unreliable"
+    status = Status.CONVERGED if end.trusted else Status.UNRELIABLE
     msg = f"v_n = {end.speed:.3f} m/s, set by {end.description}. Branches: {listing}"
     if not end.trusted:
         msg += (". The end of the stable part is not a located fold on reliable orbits, so this speed is not "

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..engine import simulate
+from ..status import Status
 from .runs import Runner, bisect_speed, start_hunting
 
 RAMP_CHUNK = 5.0  # s: a ramp is integrated in pieces of this length and stops once the motion has died
@@ -51,7 +52,7 @@ def _ramp(r: Runner, x0: np.ndarray, v_start: float, rate: float) -> RampRun:
     out = r.opt.integrator()["output_step"]
     win = int(round(0.5 / out))
     every = max(1, int(round(r.opt.ramp_record / -rate / out)))
-    ramp = RampRun(rate, "not_found")
+    ramp = RampRun(rate, Status.NOT_FOUND)
     ys, vs = [], []
     x, v = x0, v_start
     while v > r.opt.v_min:
@@ -121,7 +122,7 @@ def search_by_ramping(r: Runner, v_start: float) -> None:
     if r.opt.ramp_refine == "extrapolate":
         r.res.v_nonlinear = float(v0)
         r.res.resolution = float(max(v for _, v in found) - min(v for _, v in found))
-        r.res.status = "converged"
+        r.res.status = Status.CONVERGED
         r.res.message = (f"oscillation died at {died}; {extrapolated} (resolution: the spread of the rates); "
                          f"lower bound from the ramps: {bound:.2f} m/s")
     else:

@@ -21,6 +21,7 @@ import numpy as np
 from .. import __version__
 from ..engine import Model, simulate
 from ..options import OPTION_UNITS, RAMP_REFINE, REFERENCE_STEP, SOLVERS, CriticalSpeedOptions  # noqa: F401 - re-exported
+from ..status import Status
 
 SUSTAIN_FRACTION = 0.5  # of its amplitude a hunting run must keep over t_sustain
 
@@ -45,7 +46,7 @@ class CriticalSpeedResult:
     speeds: list = field(default_factory=list)
     amplitudes: list = field(default_factory=list)
     states: list = field(default_factory=list)
-    status: str = "not_found"
+    status: str = Status.NOT_FOUND
     v_derailment: float = float("nan")
     message: str = ""
     run: dict = field(default_factory=dict)
@@ -54,7 +55,7 @@ class CriticalSpeedResult:
 
     @property
     def success(self) -> bool:
-        return self.status == "converged"
+        return self.status == Status.CONVERGED
 
     def to_dict(self) -> dict:
         branches = [b.summary() for b in self.branches]
@@ -350,7 +351,7 @@ def start_hunting(r: Runner, v_start: float, retries: int | None = 0, raises: in
     if raised:
         r.res.run["raised_starts"] = raised
         if st == "derailed":  # the raised start climbed the flange: no start found between
-            r.res.status = "not_found"
+            r.res.status = Status.NOT_FOUND
             r.res.message = (f"no hunting from a {r.opt.disturbance * 1e3:.1f} mm start at "
                              + ", ".join(f"{u:.2f}" for u in raised) + f" m/s, and the start at {v:.2f} m/s derailed")
             return None
@@ -376,7 +377,7 @@ def start_hunting(r: Runner, v_start: float, retries: int | None = 0, raises: in
             r.res.message = f"the first run at {v_start:.2f} m/s ended derailed{lower}"
         return None
     if st != "hunting":
-        r.res.status = "not_found"
+        r.res.status = Status.NOT_FOUND
         r.res.message = (f"no hunting at the start speed {v:.2f} m/s from a {r.opt.disturbance * 1e3:.1f} mm "
                          f"disturbance; ")
         if math.isfinite(v_lin) and v > v_lin:
@@ -454,7 +455,7 @@ def bisect_speed(r: Runner, v_lo: float, v_hi: float, hunts, describe: str, hunt
             raise StepMismatch(f"the bracket [{v_lo:.2f}, {v_hi:.2f}] m/s found with the {auto * 1e3:g} ms step gave "
                                f"{at_hi} / {at_lo} at {r.opt.step * 1e3:g} ms", below)
     r.res.v_nonlinear = float(v_hi)
-    r.res.status = "converged"
+    r.res.status = Status.CONVERGED
     r.res.message = f"{describe} down to {v_hi:.2f} m/s, none at {v_lo:.2f} m/s (resolution {r.opt.resolution} m/s)"
     if k > 1:
         r.res.message += f"; {k} speeds per bisection round on {r.slots} workers"

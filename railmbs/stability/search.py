@@ -10,6 +10,7 @@ from dataclasses import replace
 from ..engine.derailment import NADAL_LIMIT
 from ..engine.model import Model
 from ..options import SEARCH_DEFAULTS, CriticalSpeedOptions, ShootingOptions
+from ..status import Status
 from .linear import DERAILMENT_TOL, LinearStabilityResult, linear_critical_speed
 from .nonlinear import nonlinear_critical_speed
 from .orbit import orbit_options_from
@@ -83,7 +84,7 @@ def critical_speeds(model: Model, method: str = "continuation", v_max: float = S
     v_lin = lin.v_linear
     v_start, note = start_speed(lin, v_max, v_start)
     if v_start is None:  # no Hopf point in a scan over the whole range, and no v_start given
-        res = CriticalSpeedResult(float("nan"), v_lin, method, opt.resolution, status="not_found",
+        res = CriticalSpeedResult(float("nan"), v_lin, method, opt.resolution, status=Status.NOT_FOUND,
                                   message=f"no linear critical speed in [{opt.v_min:g}, {v_max:g}] m/s to start "
                                           f"above ({lin.message}); give v_start")
         return lin, res

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..status import Status
 from .runs import Runner, bisect_speed, start_disturbances
 
 
@@ -47,14 +48,14 @@ def search_by_sweep(r: Runner, v_start: float) -> None:
     v = v_start
     st, x = hunts_at(v)
     if st != "hunting":
-        r.res.status = st if st in ("derailed", "failed") else "not_found"
+        r.res.status = st if st in ("derailed", "failed") else Status.NOT_FOUND
         r.res.message = f"no initial condition hunts at the start speed {v_start:.2f} m/s"
         return
     v_hi = v
     while True:
         v -= r.opt.speed_step
         if v < r.opt.v_min:
-            r.res.status, r.res.message = "not_found", f"hunting persists down to v_min = {r.opt.v_min} m/s"
+            r.res.status, r.res.message = Status.NOT_FOUND, f"hunting persists down to v_min = {r.opt.v_min} m/s"
             r.res.v_nonlinear = float(v_hi)
             return
         st, x = hunts_at(v)

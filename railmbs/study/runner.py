@@ -23,6 +23,7 @@ from .. import __version__
 from ..options import SEARCH_DEFAULTS
 from ..parallel import Executor, open_executor
 from ..revision import code_revision
+from ..status import Status
 from .spec import LINEAR, StudyPoint, StudySpec, spec_dict
 from .store import PointStore
 
@@ -47,8 +48,8 @@ def compute_point(point: StudyPoint) -> dict:
 
     row = point.describe()
     row.update({"v_linear_m_s": math.nan, "v_nonlinear_m_s": math.nan, "v_derailment_m_s": math.nan,
-                "status": "failed", "message": "", "linear_status": "", "hunting_frequency_hz": math.nan, "runs": 0,
-                "simulated_s": 0.0,
+                "status": Status.FAILED, "message": "", "linear_status": "", "hunting_frequency_hz": math.nan,
+                "runs": 0, "simulated_s": 0.0,
                 "railmbs": __version__, "code": code_revision(), "exudyn": exudyn.config.Version(),
                 "host": platform.node()})
     wall = time.perf_counter()

@@ -20,10 +20,13 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
+from ..status import Status
+
 #: columns every stored point must have (those of :meth:`StudyPoint.describe` and the outcome)
 REQUIRED = ("key", "vehicle", "target", "params", "track", "method", "options", "status", "message", "railmbs")
-#: statuses a stored point may have (the searches' and the eigenvalue scan's)
-STATUSES = ("converged", "not_found", "derailed", "unreliable", "failed", "not_converged", "partial")
+#: statuses a stored point may have (the searches' and the eigenvalue scan's, railmbs.status.Status, and
+#: a solve that did not converge)
+STATUSES = (*Status, "not_converged")
 
 
 class StoreBusy(RuntimeError):

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..status import Status
 from .models import evaluate
 from .montecarlo import unit_samples
 from .parameters import from_unit, joint
@@ -39,7 +40,7 @@ class ChaosResult:
     nodes: np.ndarray
     values: np.ndarray
     n_evaluations: int
-    status: str = "converged"
+    status: str = Status.CONVERGED
     message: str = ""
     history: list = field(default_factory=list)
 
@@ -85,14 +86,14 @@ def polynomial_chaos(model, params, order: int, method: str = "projection", over
     nodes = np.atleast_2d(nodes)
     y = evaluate(model, names, nodes)
     ok = np.isfinite(y)
-    status, msg = "converged", f"order {order} {method}, {y.size} evaluations"
+    status, msg = Status.CONVERGED, f"order {order} {method}, {y.size} evaluations"
     if not ok.all():
         if method == "projection" or ok.sum() < len(expansion):
             nan = {n: np.nan for n in names}
             return ChaosResult(names, tuple(params), order, method, None, dist, np.nan, np.nan, nan, dict(nan),
                                nodes, y, y.size, "failed",
                                f"{int((~ok).sum())} of {y.size} evaluations failed; {method} cannot fit")
-        status, msg = "partial", msg + f"; {int((~ok).sum())} failed and left out"
+        status, msg = Status.PARTIAL, msg + f"; {int((~ok).sum())} failed and left out"
     if method == "projection":
         poly = cp.fit_quadrature(expansion, nodes, weights, y)
     else:

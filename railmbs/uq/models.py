@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..status import Status
 from .parameters import UncertaintyError
 
 QUANTITIES = {"v_nonlinear": "v_nonlinear_m_s", "v_linear": "v_linear_m_s"}
@@ -71,7 +72,7 @@ class CriticalSpeedModel:
     def value(self, row: dict) -> float:
         """The quantity (m/s) of a stored row; NaN for a failed evaluation, or for v_n without a
         converged search."""
-        ok = row["status"] == "converged" or self.quantity == "v_linear"
+        ok = row["status"] == Status.CONVERGED or self.quantity == "v_linear"
         v = float(row.get(QUANTITIES[self.quantity], math.nan))
         return v if ok and math.isfinite(v) else math.nan
 

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import stats
 
+from ..status import Status
 from .models import evaluate
 from .parameters import from_unit, joint
 
@@ -36,7 +37,7 @@ class MonteCarloResult:
     confidence: float
     rule: str
     n_evaluations: int
-    status: str = "converged"
+    status: str = Status.CONVERGED
     message: str = ""
     extra: dict = field(default_factory=dict)
 
@@ -93,7 +94,7 @@ def monte_carlo(model, params, n: int, rule: str = "random", seed: int = 0, conf
         return MonteCarloResult(names, X, y, np.nan, np.nan, (np.nan, np.nan), (np.nan, np.nan), {}, confidence,
                                 rule, n, "failed", f"{bad} of {n} evaluations failed")
     s = sample_statistics(y, confidence, levels, seed)
-    status = "converged" if bad == 0 else "partial"
+    status = Status.CONVERGED if bad == 0 else Status.PARTIAL
     msg = f"{n} evaluations ({rule})" + (f"; {bad} failed and left out" if bad else "")
     return MonteCarloResult(names, X, y, s["mean"], s["std"], s["mean_interval"], s["std_interval"],
                             s["quantiles"], confidence, rule, n, status, msg)

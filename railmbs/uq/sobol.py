@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..status import Status
 from .models import evaluate
 from .parameters import from_unit, joint
 
@@ -26,7 +27,7 @@ class SobolResult:
     total_conf: dict
     n_evaluations: int
     confidence: float
-    status: str = "converged"
+    status: str = Status.CONVERGED
     message: str = ""
 
 
@@ -55,5 +56,5 @@ def saltelli_sobol(model, params, n: int = 1024, seed: int = 0, confidence: floa
     def d(key):
         return {k: float(v) for k, v in zip(names, s[key], strict=True)}
 
-    return SobolResult(names, d("S1"), d("ST"), d("S1_conf"), d("ST_conf"), y.size, confidence, "converged",
+    return SobolResult(names, d("S1"), d("ST"), d("S1_conf"), d("ST_conf"), y.size, confidence, Status.CONVERGED,
                        f"Saltelli, {n} base samples, {y.size} evaluations")
