@@ -165,6 +165,23 @@ def test_continuation_finds_a_nonlinear_critical_speed_below_the_linear_one(whee
     assert (tmp_path / "result.csv").read_text().count("\n") == len(res.speeds) + 2
 
 
+def test_critical_speeds_returns_both_results_in_one_object(s1002_wheelset, wheelset_linear, wheelset_continuation):
+    """critical_speeds: the eigenvalue scan, then v_n by the method, as one CriticalSpeeds (it unpacks as
+    linear, nonlinear); on the S1002 wheelset the same speeds as the scan and the continuation alone."""
+    from dataclasses import replace
+
+    from railmbs.stability import CriticalSpeeds, critical_speeds
+
+    opt = replace(OPT, v_min=20.0)
+    got = critical_speeds(s1002_wheelset, "continuation", v_max=200.0, options=opt)
+    assert isinstance(got, CriticalSpeeds)
+    lin, res = got
+    assert lin is got.linear and res is got.nonlinear
+    assert got.v_linear == pytest.approx(wheelset_linear.v_linear, abs=0.05)
+    assert got.status == res.status == "converged" and got.message == res.message
+    assert got.v_nonlinear == pytest.approx(wheelset_continuation.v_nonlinear, abs=OPT.resolution + 1e-9)
+
+
 def test_a_bracket_that_still_hunts_at_the_reference_step_resumes_the_continuation(s1002_wheelset,
                                                                                    wheelset_continuation):
     """The step check of a bracket [44.0, 44.5] m/s (as a search at a larger step would leave it, both

@@ -12,9 +12,13 @@ from .nonlinear import (
     nonlinear_critical_speed,
 )
 from .orbit import Bifurcation, Branch, OrbitOptions, OrbitSearch, orbit_search
+from .search import CriticalSpeeds, critical_speeds
 from .shooting import OrbitPoint, OrbitProblem, ShootingOptions
 
-__all__ = ["METHODS", "AcceptanceSpeedResult", "Bifurcation", "BifurcationDiagram", "Branch", "CriticalSpeedOptions",
-           "CriticalSpeedResult", "HopfPoint", "LinearStabilityResult", "OrbitOptions", "OrbitPoint", "OrbitProblem",
-           "OrbitSearch", "ShootingOptions", "acceptance_speed", "bifurcation_diagram", "classify",
-           "disturbed_everywhere", "linear_critical_speed", "nonlinear_critical_speed", "orbit_search"]
+__all__ = [
+    "AcceptanceSpeedResult", "Bifurcation", "BifurcationDiagram", "Branch", "CriticalSpeedOptions",
+    "CriticalSpeedResult", "CriticalSpeeds", "HopfPoint", "LinearStabilityResult", "METHODS", "OrbitOptions",
+    "OrbitPoint", "OrbitProblem", "OrbitSearch", "ShootingOptions", "acceptance_speed", "bifurcation_diagram",
+    "classify", "critical_speeds", "disturbed_everywhere", "linear_critical_speed", "nonlinear_critical_speed",
+    "orbit_search",
+]

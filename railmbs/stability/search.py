@@ -5,7 +5,8 @@ study point run)."""
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from collections.abc import Iterator
+from dataclasses import dataclass, replace
 
 from ..engine.derailment import NADAL_LIMIT
 from ..engine.model import Model
@@ -15,6 +16,40 @@ from .linear import DERAILMENT_TOL, LinearStabilityResult, linear_critical_speed
 from .nonlinear import nonlinear_critical_speed
 from .orbit import orbit_options_from
 from .runs import CriticalSpeedResult
+
+
+@dataclass
+class CriticalSpeeds:
+    """The result of one complete search (:func:`critical_speeds`): ``linear``, the eigenvalue scan
+    (:class:`~railmbs.stability.linear.LinearStabilityResult`), and ``nonlinear``, the v_n search
+    (:class:`~railmbs.stability.runs.CriticalSpeedResult`). ``linear, nonlinear = critical_speeds(...)``
+    unpacks it."""
+
+    linear: LinearStabilityResult
+    nonlinear: CriticalSpeedResult
+
+    @property
+    def v_linear(self) -> float:
+        """Linear critical speed (m/s; nan when the scan found none)."""
+        return self.linear.v_linear
+
+    @property
+    def v_nonlinear(self) -> float:
+        """Nonlinear critical speed v_n (m/s; nan when none was found)."""
+        return self.nonlinear.v_nonlinear
+
+    @property
+    def status(self) -> str:
+        """The v_n search's status (:class:`railmbs.status.Status`)."""
+        return self.nonlinear.status
+
+    @property
+    def message(self) -> str:
+        return self.nonlinear.message
+
+    def __iter__(self) -> Iterator:
+        yield self.linear
+        yield self.nonlinear
 
 
 def start_speed(lin: LinearStabilityResult, v_max: float, v_start: float | None = None) -> tuple[float | None, str]:
@@ -61,7 +96,7 @@ def critical_speeds(model: Model, method: str = "continuation", v_max: float = S
                     workers: int = 1, progress=None,
                     y_over_q_limit: float | None = NADAL_LIMIT, executor="local",
                     scheduler: str | None = None, orbit_search: str = "explore"
-                    ) -> tuple[LinearStabilityResult, CriticalSpeedResult]:
+                    ) -> CriticalSpeeds:
     """Linear critical speed by eigenvalues on [``options.v_min``, ``v_max``] (m/s; a speed every 5 m/s, at least
     10), then v_n by ``method`` from ``v_start`` (m/s; default 1.05 times the linear critical speed, at most
     ``v_max``; the rule is :func:`start_speed`). ``neutral`` (1/s): see :func:`linear_critical_speed`;
@@ -76,7 +111,8 @@ def critical_speeds(model: Model, method: str = "continuation", v_max: float = S
     while its largest wheel Y/Q stays below ``y_over_q_limit`` (-; default Nadal's 1.20, None: no limit): above
     that the vehicle would climb the flange in steady curving, so the search starts just below (the result's
     message says so, and a v_n not found below it is a curving limit, not stability). Without a start speed (no
-    Hopf point below ``v_max`` and no ``v_start``) the nonlinear result is ``not_found`` with that reason."""
+    Hopf point below ``v_max`` and no ``v_start``) the nonlinear result is ``not_found`` with that reason.
+    Returns a :class:`CriticalSpeeds` (both results; it unpacks as ``linear, nonlinear``)."""
     opt = options or CriticalSpeedOptions()
     if not v_max > opt.v_min:
         raise ValueError(f"v_max = {v_max} m/s must exceed v_min = {opt.v_min} m/s")
@@ -87,7 +123,7 @@ def critical_speeds(model: Model, method: str = "continuation", v_max: float = S
         res = CriticalSpeedResult(float("nan"), v_lin, method, opt.resolution, status=Status.NOT_FOUND,
                                   message=f"no linear critical speed in [{opt.v_min:g}, {v_max:g}] m/s to start "
                                           f"above ({lin.message}); give v_start")
-        return lin, res
+        return CriticalSpeeds(lin, res)
     orbit_opt = None
     if method == "orbit":
         orbit_opt = replace(orbit_options_from(opt, v_start, v_lin if hopf and math.isfinite(v_lin) else None, v_max),
@@ -96,4 +132,4 @@ def critical_speeds(model: Model, method: str = "continuation", v_max: float = S
     res = nonlinear_critical_speed(model, method, v_start=v_start, v_linear=v_lin, options=opt, progress=progress,
                                    orbit=orbit_opt, workers=workers, executor=executor, scheduler=scheduler)
     res.message += note
-    return lin, res
+    return CriticalSpeeds(lin, res)
