@@ -26,3 +26,16 @@ def test_readme_builder_script_builds_a_vehicle_with_the_stated_parameters(tmp_p
     # gyroscopic couple of the table's roll rate entered quasi-static contact)
     assert v_stiff == pytest.approx(67.78, abs=0.05)
     assert v_soft != pytest.approx(v_stiff, abs=0.05)  # the parameter reaches the model
+
+
+def test_readme_python_search_uses_names_that_exist():
+    """The README's Python search snippet compiles, its imports resolve, and the result it prints has the
+    attributes it reads (a search itself is the CLI tests' job)."""
+    from railmbs.stability import CriticalSpeeds
+
+    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), re.S)
+    block = next(b for b in blocks if "critical_speeds(" in b)
+    compile(block, "README.md", "exec")
+    exec("\n".join(line for line in block.splitlines() if line.startswith(("from ", "import "))), {})
+    for name in re.findall(r"result\.(\w+)", block):
+        assert hasattr(CriticalSpeeds, name), name
