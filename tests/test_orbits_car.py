@@ -17,9 +17,10 @@ def test_car_v_n_by_orbits_ends_at_a_neimark_sacker_point_and_runs_below_die(coo
     """Table smoothed over 0.1 mm; a continuation from 7.5 mm at 65 m/s (2 m/s steps, 6 s runs, implicit,
     automatic step) hunts down to 59 m/s; the branch through its hunting state at 61 m/s, followed down,
     turns at 57.676 m/s on its unstable part; its stable part ends at a Neimark-Sacker point at
-    57.783 m/s, and two 120 s runs 0.5 m/s below it from the stable orbit next to it (7.70 mm), kicked
-    +-0.5 mm, die out: v_n = 57.783 m/s, between the holds. Measured (benchmarks/bench_orbit.py --case
-    car, the same options, 2 workers): 37 orbits, 5 064 runs, 1 030 s wall."""
+    57.783 m/s, and two 20 s runs 0.5 m/s below it from the stable orbit next to it (7.70 mm), kicked
+    +-0.5 mm, die out (the unstable orbit at 57.68 m/s departs at 0.50 1/s): v_n = 57.783 m/s, between
+    the holds. Measured: 37 orbits, 5 064 runs, 739 s on 2 workers (benchmarks/bench_orbit.py --case
+    car, the same options: 1 030 s)."""
     model = assemble(cooperrider.car(smoothing=1e-4), 65.0)
     runs = CriticalSpeedOptions(t_run=6.0, v_min=45.0, speed_step=2.0, disturbance=7.5e-3, solver="implicit",
                                 step="auto")
