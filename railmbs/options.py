@@ -145,12 +145,13 @@ class CriticalSpeedOptions:
             raise ValueError(f"ramp_rates must be negative decelerations (m/s^2), got {self.ramp_rates}")
 
 
-    def integrator(self) -> dict:
-        """Keyword arguments of :func:`simulate` for one run."""
-        if self.step == "auto":
+    def integrator(self, step: float | None = None) -> dict:
+        """Keyword arguments of :func:`simulate` for one run; ``step`` (s): the step a search resolved
+        (``step="auto"``, or a fall-back), instead of the option's."""
+        if step is None and self.step == "auto":
             raise ValueError("step='auto' must be resolved by the search before runs (nonlinear_critical_speed)")
         return {"rtol": self.rtol, "atol": self.atol, "output_step": 0.005, "solver": self.solver,
-                "max_step": self.step or (REFERENCE_STEP if self.solver == "implicit" else 0.01)}
+                "max_step": step or self.step or (REFERENCE_STEP if self.solver == "implicit" else 0.01)}
 
 
 SCALED_TOL = 1e-8  # Newton tolerance in scaled units (length scale 1 mm: 1e-11 m)

@@ -119,7 +119,9 @@ def test_a_run_derailed_at_a_larger_automatic_step_is_repeated_at_the_reference_
     assert 2.0 < checked.res.run["simulated_s"] < 4.0  # both runs count
     # the search goes on at the reference step
     assert checked.res.run["step_fallback"] == {"at_m_s": 85.0, "from_s": 0.02, "to_s": 2.5e-4}
-    assert checked.opt.step == 2.5e-4 and checked.fallback_step is None
+    # the runs' step changes, the options do not (they are resolved once, before the search)
+    assert checked.step == 2.5e-4 and checked.integrator()["max_step"] == 2.5e-4 and checked.fallback_step is None
+    assert checked.opt is opt
 
 
 @pytest.fixture(scope="module")

@@ -15,16 +15,18 @@ from .runs import Runner, bisect_speed, start_hunting
 START_RAISES = 2  # a first start above the linear speed that does not hunt is repeated up to this many steps higher
 
 
-def search_by_continuation(r: Runner, v_start: float) -> None:
-    """The continuation method (module docstring) from ``v_start`` (m/s); the result goes into ``r.res``."""
+def search_by_continuation(r: Runner, v_start: float, resolution: float | None = None) -> None:
+    """The continuation method (module docstring) from ``v_start`` (m/s); the result goes into ``r.res``.
+    ``resolution`` (m/s): the bisection's, default the options'."""
     x = start_hunting(r, v_start, retries=None, raises=START_RAISES)
     if x is not None:
-        _descend(r, r.started, x, r.opt.speed_step)
+        _descend(r, r.started, x, r.opt.speed_step, resolution)
 
 
-def _descend(r: Runner, v_hi: float, x_hi, first_step: float) -> None:
+def _descend(r: Runner, v_hi: float, x_hi, first_step: float, resolution: float | None = None) -> None:
     """From a hunting state ``x_hi`` at ``v_hi`` (m/s): runs ``first_step`` (m/s) lower, then a speed
-    step lower each, from the last hunting state, until the hunting dies out; then the bisection."""
+    step lower each, from the last hunting state, until the hunting dies out; then the bisection to
+    ``resolution`` (m/s)."""
     v, dv = v_hi, first_step
     while True:
         v, dv = v - dv, r.opt.speed_step
@@ -57,7 +59,7 @@ def _descend(r: Runner, v_hi: float, x_hi, first_step: float) -> None:
             latest[0] = hunting[0]
         return [st for st, _, _ in done]
 
-    bisect_speed(r, v, v_hi, hunts, "stable hunting", hunts_many=hunts_many)
+    bisect_speed(r, v, v_hi, hunts, "stable hunting", hunts_many=hunts_many, resolution=resolution)
 
 
 def resume_continuation(r: Runner, v_hi: float, x_hi) -> None:

@@ -105,16 +105,16 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
                                       disturbance=opt.disturbance, rtol=opt.rtol, atol=opt.atol, start=first)
         res.run["step_choice"] = {"step_s": choice.step, "status": choice.status, "message": choice.message,
                                   "errors": {f"{h:g}": list(e) for h, e in choice.errors.items()}}
-        opt = replace(opt, step=choice.step)
-        res.run["options"] = asdict(opt)
+        runner.step = choice.step  # resolved once; the options keep step="auto"
+        res.run["options"] = asdict(replace(opt, step=choice.step))
     pool = None
     if method != "orbit" and (workers > 1 or executor not in ("local", "serial")):
         from ..engine.pool import ModelPool
 
         pool = ModelPool(model, executor, workers, scheduler)
         res.run["workers"] = {"executor": pool.executor.kind, "slots": pool.slots}
-    runner.opt, runner.pool = opt, pool
-    if "step_choice" in res.run and opt.step > REFERENCE_STEP:
+    runner.pool = pool
+    if "step_choice" in res.run and runner.step > REFERENCE_STEP:
         runner.fallback_step = REFERENCE_STEP
         # the bracket is checked at the reference step; seeds of orbits need no check (the shooting
         # has its own step)
@@ -133,7 +133,7 @@ def nonlinear_critical_speed(model: Model, method: str = "continuation", v_start
                 # the result): continuation goes on at the reference step from the check's hunting state
                 # when the motion still hunted at the bracket's lower end; otherwise the whole search again
                 res.run["step_mismatch"] = str(why)
-                runner = Runner(model, obs, replace(opt, step=REFERENCE_STEP), res, progress, pool)
+                runner = Runner(model, obs, opt, res, progress, pool, step=REFERENCE_STEP)
                 res.status, res.message, res.v_nonlinear = Status.NOT_FOUND, "", float("nan")
                 if method == "continuation" and why.hunting_below is not None:
                     res.run["step_mismatch_resumed_m_s"] = why.hunting_below[0]
@@ -217,14 +217,10 @@ def _continuation_seeds(r: Runner, v_start: float) -> list[tuple[float, np.ndarr
     """Run the continuation (the result's run records, kept in ``res.run["seeding_continuation"]``) and
     return its hunting states at the SEEDS lowest speeds, lowest first. No bisection: the descent's
     speed steps are the resolution (the orbits take over from its lowest hunting state)."""
-    full = r.opt
-    r.opt = replace(full, resolution=max(full.resolution, full.speed_step))
     try:
-        search_by_continuation(r, v_start)
+        search_by_continuation(r, v_start, resolution=max(r.opt.resolution, r.opt.speed_step))
     except StepMismatch as why:  # not raised without verify_step; kept for safety
         r.res.message = str(why)
-    finally:
-        r.opt = replace(r.opt, resolution=full.resolution)
     res = r.res
     res.run["seeding_continuation"] = {"v_n_m_s": float(res.v_nonlinear), "status": res.status,
                                        "message": res.message, "speeds_m_s": list(res.speeds),

@@ -49,7 +49,7 @@ def _ramp(r: Runner, x0: np.ndarray, v_start: float, rate: float) -> RampRun:
     """One ramp from the hunting state x0, integrated piecewise (each piece continues from the last
     state and speed) until the running amplitude of the observed coordinate stays below the decay
     threshold for 0.5 s, the speed reaches v_min, or the run derails or fails."""
-    out = r.opt.integrator()["output_step"]
+    out = r.integrator()["output_step"]
     win = int(round(0.5 / out))
     every = max(1, int(round(r.opt.ramp_record / -rate / out)))
     ramp = RampRun(rate, Status.NOT_FOUND)
@@ -57,7 +57,7 @@ def _ramp(r: Runner, x0: np.ndarray, v_start: float, rate: float) -> RampRun:
     x, v = x0, v_start
     while v > r.opt.v_min:
         t_end = min(RAMP_CHUNK, (v - r.opt.v_min) / -rate)
-        tr = simulate(r.model, t_end, x, speed=v, accel=rate, **r.opt.integrator())
+        tr = simulate(r.model, t_end, x, speed=v, accel=rate, **r.integrator())
         r.res.run["simulated_s"] += float(tr.t[-1])
         ys.append(tr[r.observe][1:] if ys else tr[r.observe])
         vs.append(tr.speed[1:] if vs else tr.speed)

@@ -159,11 +159,17 @@ class StepMismatch(RuntimeError):
 class Runner:
     """Runs of one search at constant speeds, classified (:func:`classify`) and recorded in ``result``:
     the model, the observed coordinate, the options, the progress callback and an optional pool of
-    workers for independent runs; keeps the start and hunting states the methods continue from."""
+    workers for independent runs; keeps the start and hunting states the methods continue from.
+    ``step`` (s): the integration step of the runs when the search resolved it (``step="auto"``, a
+    fall-back after a derailment at the larger step, the reference step after a failed check); the
+    options stay as given."""
 
     def __init__(self, model: Model, observe: str, opt: CriticalSpeedOptions, result: CriticalSpeedResult,
-                 progress=None, pool=None):
+                 progress=None, pool=None, step: float | None = None):
         self.model, self.observe, self.opt, self.res, self.progress = model, observe, opt, result, progress
+        # the integration step (s) runs use now: the options' (None), the step the search resolved for
+        # step="auto", or the fall-back's; the options themselves are never replaced during a search
+        self.step = step
         self.started = None  # speed (m/s) at which start_hunting's run started
         self.pool = pool  # a railmbs.engine.pool.ModelPool for run_many, or None
         # step (s) at which a run that derailed or failed at an automatically chosen larger step is
@@ -212,22 +218,26 @@ class Runner:
         route position at that step (the larger step's numerical derailments do not count), and the
         search goes on at that step (:meth:`fall_back`)."""
         pos = self.model.position
-        kw = self.opt.integrator()
+        kw = self.integrator()
         tr = simulate(self.model, t, x, speed=v, **kw)
         self.res.run["simulated_s"] = self.res.run.get("simulated_s", 0.0) + float(tr.t[-1])
         if tr.status in ("derailed", "failed") and self.fallback_step and kw["max_step"] > self.fallback_step:
             self.fall_back(v)
-            tr = simulate(self.model, t, x, speed=v, position=pos, **self.opt.integrator())
+            tr = simulate(self.model, t, x, speed=v, position=pos, **self.integrator())
             self.res.run["simulated_s"] += float(tr.t[-1])
         return tr
+
+    def integrator(self) -> dict:
+        """Keyword arguments of :func:`simulate` for the runs now (the options' at :attr:`step`)."""
+        return self.opt.integrator(self.step)
 
     def fall_back(self, v: float) -> None:
         """From now on run at ``fallback_step``: a run at ``v`` (m/s) derailed or failed at the larger
         step, a sign of flange impacts that step does not resolve (measured: the Manchester bogie at
         R = 2000 m gave 96.94 m/s when only the derailed runs were repeated, 78.50 m/s at 0.25 ms)."""
-        self.res.run["step_fallback"] = {"at_m_s": float(v), "from_s": self.opt.step, "to_s": self.fallback_step}
-        self.opt = replace(self.opt, step=self.fallback_step)
-        self.fallback_step = None
+        self.res.run["step_fallback"] = {"at_m_s": float(v), "from_s": self.integrator()["max_step"],
+                                         "to_s": self.fallback_step}
+        self.step, self.fallback_step = self.fallback_step, None
 
     @property
     def slots(self) -> int:
@@ -245,7 +255,7 @@ class Runner:
         for v, x in tasks:
             self.starts[float(v)] = np.asarray(x)
         done = self.pool.map(_worker_run, [(self.opt, self.observe, float(v), np.asarray(x), pos, tag,
-                                            self.fallback_step) for v, x in tasks])
+                                            self.fallback_step, self.step) for v, x in tasks])
         out = []
         for (v, _), (st, amp, x, label, simulated, fell_back) in zip(tasks, done, strict=True):
             self.res.run["simulated_s"] = self.res.run.get("simulated_s", 0.0) + simulated
@@ -310,11 +320,13 @@ class Runner:
 
 
 def _worker_run(model: Model, opt: CriticalSpeedOptions, observe: str, v: float, state: np.ndarray, position: float,
-                tag: str, fallback_step: float | None = None) -> tuple[str, float, np.ndarray, str, float, bool]:
-    """One :meth:`Runner.run` on a worker's model from route ``position`` (m): (state, amplitude,
-    final state, the run's label, simulated s, whether it fell back to ``fallback_step``)."""
+                tag: str, fallback_step: float | None = None,
+                step: float | None = None) -> tuple[str, float, np.ndarray, str, float, bool]:
+    """One :meth:`Runner.run` on a worker's model from route ``position`` (m) at the search's ``step``
+    (s): (state, amplitude, final state, the run's label, simulated s, whether it fell back to
+    ``fallback_step``)."""
     model.speed.s0 = float(position)
-    r = Runner(model, observe, opt, CriticalSpeedResult(float("nan"), float("nan"), "", opt.resolution))
+    r = Runner(model, observe, opt, CriticalSpeedResult(float("nan"), float("nan"), "", opt.resolution), step=step)
     r.fallback_step = fallback_step
     st, amp, x, _ = r.run(v, state, tag)
     return (st, float(amp), x, r.res.states[-1], float(r.res.run.get("simulated_s", 0.0)),
@@ -409,8 +421,10 @@ def _derailment_speed(r: Runner, v_lo: float, v_hi: float):
     return v_lo, "derailed", None
 
 
-def bisect_speed(r: Runner, v_lo: float, v_hi: float, hunts, describe: str, hunts_many=None, per_speed: int = 1):
-    """Shrink [v_lo (no hunting), v_hi (hunting)] to the resolution; ``hunts(v)`` returns the state
+def bisect_speed(r: Runner, v_lo: float, v_hi: float, hunts, describe: str, hunts_many=None, per_speed: int = 1,
+                 resolution: float | None = None):
+    """Shrink [v_lo (no hunting), v_hi (hunting)] to ``resolution`` (m/s; default the options'); ``hunts(v)``
+    returns the state
     (``hunting``, ``decayed``, ``derailed``, ``failed``) of the run(s) at v.
 
     With a pool of ``r.slots`` workers and ``hunts_many(speeds)`` (the states at several speeds, run
@@ -418,8 +432,9 @@ def bisect_speed(r: Runner, v_lo: float, v_hi: float, hunts, describe: str, hunt
     inside the interval instead of its midpoint, and keeps the lowest hunting one as the new top:
     the interval shrinks (k + 1) times per round instead of twice."""
     k = max(1, r.slots // max(1, per_speed)) if hunts_many is not None else 1
+    resolution = resolution or r.opt.resolution
     skipped = []  # (speed that did not hunt, above the lowest hunting one of its round)
-    while v_hi - v_lo > r.opt.resolution * (1 + 1e-9):  # a bracket of one resolution step is done
+    while v_hi - v_lo > resolution * (1 + 1e-9):  # a bracket of one resolution step is done
         if k == 1:
             speeds = [0.5 * (v_lo + v_hi)]
             states = [hunts(speeds[0])]
@@ -445,18 +460,18 @@ def bisect_speed(r: Runner, v_lo: float, v_hi: float, hunts, describe: str, hunt
         # whose next run starts from the end of the last: near a fold a second run at v_hi can collapse
         # whatever the step (the lingering of the motion there)
         ref, r.verify_step, r.fallback_step = r.verify_step, None, None
-        auto = r.res.run.get("step_choice", {}).get("step_s", r.opt.step)
-        r.opt = replace(r.opt, step=ref)
+        auto = r.integrator()["max_step"]
+        r.step = ref
         x_hi, x_lo = r.starts[float(v_hi)], r.starts[float(v_lo)]
         (at_hi, _, _), (at_lo, _, x_lo_end) = r.run_many([(v_hi, x_hi), (v_lo, x_lo)], "step check")
         r.res.run["step_verified"] = {"v_hi_m_s": float(v_hi), "v_lo_m_s": float(v_lo), "at_hi": at_hi, "at_lo": at_lo}
         if at_hi != "hunting" or at_lo == "hunting":
             below = (float(v_lo), x_lo_end) if at_hi == "hunting" and at_lo == "hunting" else None
             raise StepMismatch(f"the bracket [{v_lo:.2f}, {v_hi:.2f}] m/s found with the {auto * 1e3:g} ms step gave "
-                               f"{at_hi} / {at_lo} at {r.opt.step * 1e3:g} ms", below)
+                               f"{at_hi} / {at_lo} at {ref * 1e3:g} ms", below)
     r.res.v_nonlinear = float(v_hi)
     r.res.status = Status.CONVERGED
-    r.res.message = f"{describe} down to {v_hi:.2f} m/s, none at {v_lo:.2f} m/s (resolution {r.opt.resolution} m/s)"
+    r.res.message = f"{describe} down to {v_hi:.2f} m/s, none at {v_lo:.2f} m/s (resolution {resolution} m/s)"
     if k > 1:
         r.res.message += f"; {k} speeds per bisection round on {r.slots} workers"
     if skipped:
