@@ -7,13 +7,14 @@ from __future__ import annotations
 
 import os
 import sys
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
 import typer
 
 from . import __version__
-from .options import SEARCH_DEFAULTS, CriticalSpeedOptions, OrbitOptions
+from .options import CriticalSpeedOptions, OrbitOptions, SearchOptions, option_help
 from .progress import counter_progress, progress_bar, run_progress
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
@@ -143,7 +144,13 @@ def vehicles() -> None:
 
 
 #: the defaults of ``railmbs critical``: the options' own (one source, see SEARCH_DEFAULTS)
-_R, _S, _O = CriticalSpeedOptions(), SEARCH_DEFAULTS, OrbitOptions()
+def _option(cls, name: str, *flags: str, default=..., extra: str = ""):
+    """The command-line option of field ``name`` of the options dataclass ``cls``: its default and help
+    (description and unit) from the field (:func:`railmbs.options.option`), flag ``--name-with-dashes``
+    unless ``flags`` are given; ``extra`` is appended to the help."""
+    f = {f.name: f for f in fields(cls)}[name]
+    return typer.Option(f.default if default is ... else default, *(flags or (f"--{name.replace('_', '-')}",)),
+                        help=option_help(cls, name) + extra)
 
 
 @app.command("critical")
@@ -154,50 +161,29 @@ def critical(
                               "or a curve entry 'entry:R=1800,h=0.045,ST=500,TC=100,CC=500' (lengths in m)"),
     method: str = typer.Option("continuation", help="continuation, ramping, sweep or orbit (periodic orbits by "
                                "shooting and continuation: v_n at the lowest fold of a stable branch)"),
-    v_min: float = typer.Option(_R.v_min, "--v-min", help="lowest speed searched (m/s)"),
-    v_max: float = typer.Option(_S["v_max"], "--v-max", help="highest speed of the eigenvalue scan (m/s)"),
-    v_start: float | None = typer.Option(None, "--v-start", help="speed where the search starts hunting (m/s)"),
-    resolution: float = typer.Option(_R.resolution, help="resolution of v_n (m/s)"),
-    speed_step: float = typer.Option(_R.speed_step, "--speed-step", help="coarse speed step (m/s)"),
-    t_run: float = typer.Option(_R.t_run, "--t-run", help="simulated time per run (s)"),
-    t_sustain: float = typer.Option(_R.t_sustain, "--t-sustain",
-                                    help="time (s) a hunting run is continued and must keep "
-                                    "half its amplitude (0: off); near a fold motions linger before they die"),
-    ramp_refine: str = typer.Option(_R.ramp_refine, "--ramp-refine",
-                                    help="ramping: 'hold' (runs at constant speed from "
-                                    "the ramp's states) or 'extrapolate' (death speeds to zero rate)"),
-    neutral: float = typer.Option(_S["neutral"],
-                                  help="modes with |Re| below this (1/s) count as neutral in the eigenvalue "
-                                  "scan (raise it to pass over a mode that grows too slowly to matter)"),
-    decay_threshold: float = typer.Option(_R.decay_threshold, "--decay-threshold",
-                                          help="amplitude (m) below which a run counts "
-                                          "as decayed; set it well below the hunting amplitude (curves: 1e-6)"),
-    confirm_runs: int = typer.Option(_R.confirm_runs, "--confirm-runs",
-                                     help="further runs that must keep a hunting amplitude "
-                                     "(1 tells four times slower decays from a limit cycle)"),
-    solver: str = typer.Option(_R.solver, help="dopri5 (adaptive explicit) or implicit (generalized-alpha, "
-                               "fixed step; 3-6x faster with elastic contact)"),
-    step: str | None = typer.Option(None, help="step (s): DOPRI5's cap (0.01) or the implicit step (2.5e-4); "
-                                    "'auto' (implicit): the largest of 2, 1, 0.5 ms that keeps the hunting "
-                                    "envelope and frequency within 0.5 % of 0.25 ms at the start speed"),
+    v_min: float = _option(CriticalSpeedOptions, "v_min"),
+    v_max: float = _option(SearchOptions, "v_max"),
+    v_start: float | None = _option(SearchOptions, "v_start"),
+    resolution: float = _option(CriticalSpeedOptions, "resolution"),
+    speed_step: float = _option(CriticalSpeedOptions, "speed_step"),
+    t_run: float = _option(CriticalSpeedOptions, "t_run"),
+    t_sustain: float = _option(CriticalSpeedOptions, "t_sustain"),
+    ramp_refine: str = _option(CriticalSpeedOptions, "ramp_refine"),
+    neutral: float = _option(SearchOptions, "neutral"),
+    decay_threshold: float = _option(CriticalSpeedOptions, "decay_threshold"),
+    confirm_runs: int = _option(CriticalSpeedOptions, "confirm_runs"),
+    solver: str = _option(CriticalSpeedOptions, "solver"),
+    step: str | None = _option(CriticalSpeedOptions, "step"),
     workers: int = typer.Option(1, "--workers", help="processes for the runs of the search that do not depend on "
                                 "each other: orbit, the monodromy matrix's columns; sweep, its start states; "
                                 "continuation, sweep and ramping, several bisection speeds per round (each "
                                 "process assembles its own copy of the model; 2 on a 2-core machine)"),
-    orbit_step: float = typer.Option(_S["orbit_step"], "--orbit-step", help="orbit: integration step of the shooting "
-                                     "runs (s; fixed-step RK44)"),
-    seed_speeds: str | None = typer.Option(None, "--seed-speeds", help="orbit: comma-separated speeds (m/s) of "
-                                           "the seeding runs (default: v_start and 0.85, 0.7, 0.55 of it)"),
-    extended: bool = typer.Option(_R.extended, "--extended", help="sweep and orbit: start runs from 0.5, 1 and 1.5 "
-                                  "times the disturbance, both signs"),
-    disturbance: float = typer.Option(_R.disturbance,
-                                      help="lateral disturbance of every body at the start of a run (m)"),
-    hopf: bool = typer.Option(_S["hopf"], "--hopf/--no-hopf", help="orbit: also switch onto the periodic branch at the "
-                              "Hopf point of the eigenvalue scan"),
-    orbit_search: str = typer.Option(_O.search, "--orbit-search", help="orbit: explore (branches from every seed, "
-                                     "both directions) or targeted (a continuation by runs first; the branch "
-                                     "through its lowest hunting state followed down through its fold; the "
-                                     "exploration when that finds none)"),
+    orbit_step: float = _option(SearchOptions, "orbit_step"),
+    seed_speeds: str | None = _option(SearchOptions, "seed_speeds", default=None, extra=", comma-separated"),
+    extended: bool = _option(CriticalSpeedOptions, "extended"),
+    disturbance: float = _option(CriticalSpeedOptions, "disturbance"),
+    hopf: bool = _option(SearchOptions, "hopf", "--hopf/--no-hopf"),
+    orbit_search: str = _option(OrbitOptions, "search", "--orbit-search"),
     param: list[str] = typer.Option([], "--param", help="builder parameter name=value (repeatable)"),
     json_out: Path | None = typer.Option(None, "--json", help="write the result as JSON"),
     csv: Path | None = typer.Option(None, help="write the runs as CSV"),
@@ -317,11 +303,9 @@ def bifurcation(
     v_max: float = typer.Option(160.0, "--v-max", help="highest speed (m/s)"),
     v_start: float | None = typer.Option(None, "--v-start", help="start of the periodic branch (m/s)"),
     speed_step: float = typer.Option(5.0, "--speed-step", help="speed step along the branch (m/s)"),
-    t_run: float = typer.Option(4.0, "--t-run", help="simulated time per run (s)"),
-    t_sustain: float = typer.Option(0.0, "--t-sustain", help="time (s) a hunting run is continued and must keep "
-                                    "half its amplitude (0: off); near a fold motions linger before they die"),
-    neutral: float = typer.Option(1e-5, help="modes with |Re| below this (1/s) count as neutral in the eigenvalue "
-                                  "scan (raise it to pass over a mode that grows too slowly to matter)"),
+    t_run: float = _option(CriticalSpeedOptions, "t_run"),
+    t_sustain: float = _option(CriticalSpeedOptions, "t_sustain"),
+    neutral: float = _option(SearchOptions, "neutral"),
     param: list[str] = typer.Option([], "--param", help="builder parameter name=value (repeatable)"),
     png: Path = typer.Option(Path("bifurcation.png"), help="output plot (PNG)"),
     csv: Path | None = typer.Option(None, help="write the branch as CSV"),

@@ -24,11 +24,17 @@ FLOW_SOLVERS = ("rk4", "implicit")
 RAMP_REFINE = ("hold", "extrapolate")
 
 
-#: the unit of every numeric option of :class:`CriticalSpeedOptions` (for messages)
-OPTION_UNITS = {"resolution": "m/s", "speed_step": "m/s", "t_run": "s", "decay_threshold": "m",
-                "steady_tolerance": "relative", "confirm_runs": "runs", "t_sustain": "s", "rtol": "relative",
-                "atol": "m", "disturbance": "m", "max_extensions": "runs", "v_min": "m/s", "step": "s",
-                "step_tolerance": "relative", "ramp_record": "m/s"}
+def option(default, unit: str | None, help: str, **kw):
+    """A dataclass field with its ``unit`` (None: not a number) and ``help``: the one-line description
+    the command line shows (:func:`option_help`); defaults, units and help are defined here once."""
+    return field(default=default, metadata={"unit": unit, "help": help}, **kw)
+
+
+def option_help(cls, name: str) -> str:
+    """The command line's help of option ``name`` of the options dataclass ``cls``: its description
+    and unit."""
+    meta = {f.name: f.metadata for f in fields(cls)}[name]
+    return meta["help"] + (f" ({meta['unit']})" if meta.get("unit") else "")
 
 
 @dataclass(frozen=True)
@@ -64,35 +70,44 @@ class CriticalSpeedOptions:
     the table where 0.25 ms did not).
     """
 
-    resolution: float = 0.1
-    speed_step: float = 5.0
-    t_run: float = 4.0
-    decay_threshold: float = 1e-4
-    steady_tolerance: float = 0.05
-    confirm_runs: int = 0
-    t_sustain: float = 0.0
-    rtol: float = 1e-6
-    atol: float = 1e-8
-    ramp_rates: tuple[float, ...] = (-2.0, -1.0)
-    ramp_refine: str = "hold"
-    ramp_record: float = 0.25
-    disturbance: float = 4.5e-3
-    max_extensions: int = 2
-    v_min: float = 5.0
-    extended: bool = False
-    solver: str = "dopri5"
-    step: float | str | None = None
-    step_tolerance: float = 0.005
+    resolution: float = option(0.1, "m/s", "resolution of v_n")
+    speed_step: float = option(5.0, "m/s", "coarse speed step")
+    t_run: float = option(4.0, "s", "simulated time per run")
+    decay_threshold: float = option(1e-4, "m", "amplitude below which a run counts as decayed; set it well below "
+                                    "the hunting amplitude (curves: 1e-6)")
+    steady_tolerance: float = option(0.05, "relative", "amplitude change between a run's last two quarters that "
+                                     "still counts as sustained")
+    confirm_runs: int = option(0, "runs", "further runs that must keep a hunting amplitude (1 tells four times "
+                               "slower decays from a limit cycle)")
+    t_sustain: float = option(0.0, "s", "time a hunting run is continued and must keep half its amplitude (0: off); "
+                              "near a fold motions linger before they die")
+    rtol: float = option(1e-6, "relative", "DOPRI5's relative tolerance")
+    atol: float = option(1e-8, "m", "DOPRI5's absolute tolerance")
+    ramp_rates: tuple[float, ...] = option((-2.0, -1.0), None, "ramping: decelerations (m/s^2, negative)")
+    ramp_refine: str = option("hold", None, "ramping: 'hold' (runs at constant speed from the ramp's states) or "
+                              "'extrapolate' (death speeds to zero rate)")
+    ramp_record: float = option(0.25, "m/s", "ramping: speed interval at which the ramp's states are kept")
+    disturbance: float = option(4.5e-3, "m", "lateral disturbance of every body at the start of a run")
+    max_extensions: int = option(2, "runs", "how often a run that still grows or decays is extended")
+    v_min: float = option(5.0, "m/s", "lowest speed searched")
+    extended: bool = option(False, None, "sweep and orbit: start runs from 0.5, 1 and 1.5 times the disturbance, "
+                            "both signs")
+    solver: str = option("dopri5", None, "dopri5 (adaptive explicit) or implicit (generalized-alpha, fixed step; "
+                         "3-6x faster with elastic contact)")
+    step: float | str | None = option(None, "s", "DOPRI5's step cap (0.01) or the implicit step (2.5e-4); 'auto' "
+                                      "(implicit): the largest of 2, 1, 0.5 ms that keeps the hunting envelope and "
+                                      "frequency within step_tolerance of 0.25 ms at the start speed")
+    step_tolerance: float = option(0.005, "relative", "step='auto': the tolerance of envelope and frequency")
 
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name in OPTION_UNITS and not (isinstance(value, int | float) and not isinstance(value, bool)):
+            if f.metadata["unit"] is not None and not (isinstance(value, int | float) and not isinstance(value, bool)):
                 if f.name == "step" and (value is None or isinstance(value, str)):
                     continue
                 whole = isinstance(f.default, int) and not isinstance(f.default, bool)
                 kind = "a whole number" if whole else "a number"
-                raise ValueError(f"{f.name} must be {kind} ({OPTION_UNITS[f.name]}), got {value!r}")
+                raise ValueError(f"{f.name} must be {kind} ({f.metadata['unit']}), got {value!r}")
         for name in ("confirm_runs", "max_extensions"):
             if not isinstance(getattr(self, name), int):
                 raise ValueError(f"{name} must be a whole number (runs), got {getattr(self, name)!r}")
@@ -153,6 +168,10 @@ class CriticalSpeedOptions:
         return {"rtol": self.rtol, "atol": self.atol, "output_step": 0.005, "solver": self.solver,
                 "max_step": step or self.step or (REFERENCE_STEP if self.solver == "implicit" else 0.01)}
 
+
+#: the unit of every numeric option of :class:`CriticalSpeedOptions` (for messages)
+OPTION_UNITS = MappingProxyType({f.name: f.metadata["unit"] for f in fields(CriticalSpeedOptions)
+                                 if f.metadata["unit"] is not None})
 
 SCALED_TOL = 1e-8  # Newton tolerance in scaled units (length scale 1 mm: 1e-11 m)
 MONODROMY = ("full", "subspace")
@@ -291,7 +310,9 @@ class OrbitOptions:
     hopf_speeds: tuple[float, ...] = ()
     hopf_amplitude: float = 1e-4
     max_switches: int = 4
-    search: str = "explore"
+    search: str = option("explore", None, "orbit: explore (branches from every seed, both directions) or targeted "
+                         "(a continuation by runs first; the branch through its lowest hunting state followed "
+                         "down through its fold; the exploration when that finds none)")
     multipliers_every: int = 4
     past_fold: float = 1.0
     confirm_dv: float = 0.5
@@ -322,8 +343,24 @@ class OrbitOptions:
                              f"{self.hopf_amplitude}")
 
 
-#: the search's options besides the CriticalSpeedOptions fields, with their defaults (v_max, v_start m/s;
-#: neutral 1/s; orbit_step s; seed_speeds m/s): the one source of critical_speeds' keywords, the
+@dataclass(frozen=True)
+class SearchOptions:
+    """The options of one complete search (:func:`railmbs.stability.search.critical_speeds`) besides
+    :class:`CriticalSpeedOptions`: the eigenvalue scan's top speed and neutral band, where v_n's search
+    starts, and the orbit method's step, Hopf switching and seeding speeds (units in the fields)."""
+
+    v_max: float = option(160.0, "m/s", "highest speed of the eigenvalue scan")
+    v_start: float | None = option(None, "m/s", "speed where the search starts hunting (default: 1.05 times the "
+                                   "linear critical speed)")
+    neutral: float = option(1e-5, "1/s", "modes with |Re| below this count as neutral in the eigenvalue scan (raise "
+                            "it to pass over a mode that grows too slowly to matter)")
+    orbit_step: float = option(REFERENCE_STEP, "s", "orbit: integration step of the shooting runs (fixed-step RK44)")
+    hopf: bool = option(True, None, "orbit: also switch onto the periodic branch at the Hopf point of the eigenvalue "
+                        "scan")
+    seed_speeds: tuple[float, ...] = option((), "m/s", "orbit: speeds of the seeding runs (default: v_start and "
+                                            "0.85, 0.7, 0.55 of it)")
+
+
+#: the defaults of :class:`SearchOptions` by name: the one source of critical_speeds' keywords, the
 #: command line's defaults and the study specs' extra options
-SEARCH_DEFAULTS = MappingProxyType({"v_max": 160.0, "v_start": None, "neutral": 1e-5, "orbit_step": REFERENCE_STEP,
-                                    "hopf": True, "seed_speeds": ()})
+SEARCH_DEFAULTS = MappingProxyType({f.name: f.default for f in fields(SearchOptions)})

@@ -339,3 +339,29 @@ def test_example_scripts_answer_help_and_take_an_output_folder(script, tmp_path)
                           cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     assert "--out" in done.stdout and list(tmp_path.iterdir()) == []
+
+
+def test_search_options_of_the_commands_come_from_the_option_dataclasses():
+    """One source per option: every option of `railmbs critical` and `railmbs bifurcation` named after a
+    field of CriticalSpeedOptions, SearchOptions or OrbitOptions has that field's default (seed speeds:
+    none given) and its description and unit as help."""
+    from dataclasses import fields
+
+    import typer.main
+
+    from railmbs.cli import app
+    from railmbs.options import CriticalSpeedOptions, OrbitOptions, SearchOptions, option_help
+
+    source = {f.name: (cls, f) for cls in (CriticalSpeedOptions, SearchOptions) for f in fields(cls)}
+    source["orbit_search"] = (OrbitOptions, next(f for f in fields(OrbitOptions) if f.name == "search"))
+    commands = typer.main.get_command(app).commands
+    checked = 0
+    for name in ("critical", "bifurcation"):
+        for p in commands[name].params:
+            if p.name not in source or p.name in ("v_min", "v_max", "v_start", "speed_step") and name != "critical":
+                continue
+            cls, f = source[p.name]
+            assert p.help.startswith(option_help(cls, f.name)), (name, p.name)
+            assert p.default == (None if p.name == "seed_speeds" else f.default), (name, p.name)
+            checked += 1
+    assert checked >= 22  # 19 of critical, 3 of bifurcation
