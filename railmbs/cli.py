@@ -143,7 +143,6 @@ def vehicles() -> None:
                                      subsequent_indent=pad + "            ", break_on_hyphens=False))
 
 
-#: the defaults of ``railmbs critical``: the options' own (one source, see SEARCH_DEFAULTS)
 def _option(cls, name: str, *flags: str, default=..., extra: str = ""):
     """The command-line option of field ``name`` of the options dataclass ``cls``: its default and help
     (description and unit) from the field (:func:`railmbs.options.option`), flag ``--name-with-dashes``
