@@ -54,7 +54,8 @@ def car(mode: str, every: int, workers: int, margin: int = 2, max_points: int = 
     """The Cooperrider car (published model, table smoothed over 0.1 mm), targeted search from a
     continuation from 7.5 mm at 65 m/s (2 m/s steps, 6 s runs, implicit auto), no further seeds: measured
     2026-12-22 with full/4 on 2 workers, 17 792 runs, about 37 min, unreliable 57.814 m/s (the stable
-    branch ends at a Neimark-Sacker point; docs/ARCHITECTURE.md)."""
+    branch ends at a Neimark-Sacker point, and the exploration followed); since such ends are decided by
+    runs (railmbs.stability.stable_end): converged 57.783 m/s, 37 orbits, 5 064 runs, 1 030 s."""
     from railmbs.stability import CriticalSpeedOptions
 
     model = assemble(cr.car(smoothing=1e-4), 65.0)
