@@ -38,7 +38,9 @@ def test_nadal_limit_rejects_bad_input(kw, word):
 def test_bodies_start_over_the_track_under_them():
     """A 12 m two-axle car in a 300 m curve: the track under a wheelset 6 m ahead of the reference
     point lies x^2/(2R) = 60 mm to the side, turned by x/R = 20 mrad. on_track_centre puts every
-    body there, so each wheelset starts centred on its own track (relative displacement 0)."""
+    wheelset there, so each starts centred on its own track (relative displacement 0), and the car body
+    on the chord through them (60 mm to the side, heading 0), not on the centre line under its centre,
+    where the suspension would start stretched by 60 mm."""
     ws = Wheelset("ws", 1500.0, (800, 100.0, 800), (0, 0, 0.45), free=("y", "yaw"), r0=0.45)
     body = CarBody("body", 12000.0, (1e4, 5e4, 1e5), (0, 0, 1.5), free=("y", "yaw"))
     veh = two_axle_car(ws, body, 6.0, ConicalContact(0.15, 0.75), LinearCreep(1e7, 1e7), suspension_half_spacing=1.0,
@@ -51,21 +53,24 @@ def test_bodies_start_over_the_track_under_them():
         assert y == pytest.approx(R - math.sqrt(R**2 - x**2), rel=1e-3)  # towards the curve centre (left)
         assert q[m.index(f"{name}.yaw")] == pytest.approx(x / R, rel=1e-6)
         assert m.elements[name].relative_y(0.0, y) == pytest.approx(0.0, abs=1e-12)
-    assert q[m.index("body.y")] == pytest.approx(0.0, abs=1e-12)  # the reference point is on the centre line
+    assert q[m.index("body.y")] == pytest.approx(R - math.sqrt(R**2 - 36.0), rel=1e-3)  # the chord
+    assert q[m.index("body.yaw")] == pytest.approx(0.0, abs=1e-12)
     straight = assemble(veh, 10.0, find_equilibrium=False)
     assert np.array_equal(on_track_centre(straight, np.ones(straight.n_coordinates)),
                           np.ones(straight.n_coordinates))
 
 
 @pytest.mark.slow
-def test_four_axle_car_finds_its_curving_state_in_a_600_m_curve():
+@pytest.mark.parametrize("R", [600, 300])
+def test_four_axle_car_finds_its_curving_state(R):
     """Manchester vehicle 1 (bogie centres 9.5 m from the body centre: the track under them lies
-    75 mm to the side at R = 600 m) now finds its stationary curving state at 10 m/s with 150 mm
-    superelevation; before, Newton's method started from the straight-track equilibrium and
-    diverged (the settle run left the contact table at 0.3 ms). Every wheelset runs inside the
-    flangeway relative to its own track, pushed towards the low (inner, left) rail by the cant
-    excess (largest Y/Q well below Nadal's limit)."""
-    m = assemble(load_vehicle("manchester:car"), 10.0, route=parse_track("curve:R=600,h=0.15"))
+    75 mm to the side at R = 600 m, 150 mm at 300 m) finds its stationary curving state at 10 m/s with
+    150 mm superelevation. Newton's method once started from the straight-track equilibrium and
+    diverged (the settle run left the contact table at 0.3 ms); then, at R = 300 m, from the car body
+    on the centre line under its centre (7.4 MN in the secondary suspension: singular Jacobian, the
+    settle run derailed). Every wheelset runs inside the flangeway relative to its own track, pushed
+    towards the low (inner, left) rail by the cant excess (largest Y/Q well below Nadal's limit)."""
+    m = assemble(load_vehicle("manchester:car"), 10.0, route=parse_track(f"curve:R={R},h=0.15"))
     x = m.state_vector()
     for w in m.vehicle.wheelsets:
         rel = m.elements[w.name].relative_y(0.0, x[m.index(f"{w.name}.y")])

@@ -95,19 +95,48 @@ def on_track_centre(model: Model, q: np.ndarray, position: float | None = None) 
     follows the reference point. All bodies live in that one frame, so on a curve the track under a
     body 9.5 m ahead lies x^2 / (2 R) = 75 mm to the side at R = 600 m: a straight-track equilibrium
     put there presses the wheels deep into the flanges (residual forces near 1e8 N) and Newton's
-    method diverges. The curving start state of :func:`assemble` begins from here."""
+    method diverges. A car body rides on the chord through the bodies it rests on (its bogie frames or
+    wheelsets), not on the centre line under its own centre: its lateral offset and heading are those
+    of the straight line through the track's offsets under them (the Manchester car at R = 300 m: its
+    bogie centres 9.5 m out lie 150 mm to the side, and a body put on the centre line under its centre
+    loaded the secondary suspension with 7.4 MN). The curving start state of :func:`assemble` begins
+    from here."""
     q = np.asarray(q, float).copy()
     if model.route is None or model.route.is_straight:
         return q
     s = np.atleast_1d(float(model.position if position is None else position))
     free = set(int(i) for i in model.free)
+
+    def track(x: float) -> dict:
+        g = model.route.local_geometry(s, float(x))
+        return {k: float(np.asarray(g[k]).ravel()[0]) for k in ("y", "z", "psi", "phi")}
+
     for b in model.vehicle.bodies:
-        g = model.route.local_geometry(s, float(b.position[0]))
+        g = track(b.position[0])
+        below = _supports(model, b.name) if b.kind == "carbody" else []
+        if len(below) >= 2:  # the chord through the track under its supports
+            xs = np.array(below)
+            slope, offset = np.polyfit(xs, [track(x)["y"] for x in xs], 1)
+            g["y"], g["psi"] = float(offset + slope * b.position[0]), float(np.arctan(slope))
         for coord, key in (("y", "y"), ("z", "z"), ("yaw", "psi"), ("roll", "phi")):
             name = f"{b.name}.{coord}"
             if name in model.coordinate_names and model.index(name) in free:
-                q[model.index(name)] += float(np.asarray(g[key]).ravel()[0])
+                q[model.index(name)] += g[key]
     return q
+
+
+def _supports(model: Model, body: str) -> list[float]:
+    """Longitudinal positions (m) of the distinct bodies that suspension elements connect ``body`` to
+    (not the ground)."""
+    bodies = {b.name: b for b in model.vehicle.bodies}
+    xs = set()
+    for e in model.vehicle.suspensions:
+        pair = {getattr(e, "body_a", None), getattr(e, "body_b", None)}
+        if body in pair:
+            other = (pair - {body}).pop() if len(pair) == 2 else None
+            if other in bodies:
+                xs.add(float(bodies[other].position[0]))
+    return sorted(xs)
 
 
 def _newton_or_settle(model: Model, q: np.ndarray, v: np.ndarray, tol: float, max_iter: int,
