@@ -143,6 +143,12 @@ def vehicles() -> None:
                                      subsequent_indent=pad + "            ", break_on_hyphens=False))
 
 
+#: the --track syntax (railmbs.track.parse_track)
+TRACK_HELP = ("'straight', a constant curve 'curve:R=1800,h=0.045' (R, h in m) or a curve entry "
+              "'entry:R=1800,h=0.045,ST=500,TC=100,CC=500' (lengths in m); any of them with an irregularity "
+              "added: '+sin:lateral=0.001,wavelength=20' (m), '+fra:class=5,seed=1' or '+erri:level=high,seed=1'")
+
+
 def _option(cls, name: str, *flags: str, default=..., extra: str = ""):
     """The command-line option of field ``name`` of the options dataclass ``cls``: its default and help
     (description and unit) from the field (:func:`railmbs.options.option`), flag ``--name-with-dashes``
@@ -156,8 +162,7 @@ def _option(cls, name: str, *flags: str, default=..., extra: str = ""):
 def critical(
     target: str = typer.Argument(..., help="a library vehicle FAMILY:NAME (`railmbs vehicles` lists them), e.g. "
                                 "cooperrider:truck, or a builder script FILE.py[:NAME]"),
-    track: str = typer.Option("straight", help="'straight', a constant curve 'curve:R=1800,h=0.045' (R, h in m) "
-                              "or a curve entry 'entry:R=1800,h=0.045,ST=500,TC=100,CC=500' (lengths in m)"),
+    track: str = typer.Option("straight", help=TRACK_HELP),
     method: str = typer.Option("continuation", help="continuation, ramping, sweep or orbit (periodic orbits by "
                                "shooting and continuation: v_n at the lowest fold of a stable branch)"),
     v_min: float = _option(CriticalSpeedOptions, "v_min"),
@@ -296,8 +301,7 @@ def critical_summary(name: str, lin, res) -> str:
 @app.command("bifurcation")
 def bifurcation(
     target: str = typer.Argument(..., help="a library vehicle FAMILY:NAME or a builder script FILE.py[:NAME]"),
-    track: str = typer.Option("straight", help="'straight', a constant curve 'curve:R=1800,h=0.045' (R, h in m) "
-                              "or a curve entry 'entry:R=1800,h=0.045,ST=500,TC=100,CC=500' (lengths in m)"),
+    track: str = typer.Option("straight", help=TRACK_HELP),
     v_min: float = typer.Option(20.0, "--v-min", help="lowest speed (m/s)"),
     v_max: float = typer.Option(160.0, "--v-max", help="highest speed (m/s)"),
     v_start: float | None = typer.Option(None, "--v-start", help="start of the periodic branch (m/s)"),

@@ -365,3 +365,17 @@ def test_search_options_of_the_commands_come_from_the_option_dataclasses():
             assert p.default == (None if p.name == "seed_speeds" else f.default), (name, p.name)
             checked += 1
     assert checked >= 22  # 19 of critical, 3 of bifurcation
+
+
+def test_every_track_example_of_the_help_parses():
+    """The --track help names the curve and irregularity syntax (issue 30); each example it gives is a
+    track parse_track accepts (irregularities added to straight track)."""
+    import re
+
+    from railmbs.cli import TRACK_HELP
+    from railmbs.track import parse_track
+
+    examples = re.findall(r"'([^']+)'", TRACK_HELP)
+    assert {"straight", "+sin", "+fra", "+erri"} <= {e.split(":")[0] for e in examples}
+    for e in examples:
+        assert parse_track(("straight" if e.startswith("+") else "") + e) is not None, e
