@@ -7,14 +7,13 @@ from __future__ import annotations
 
 import os
 import sys
-from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
 import typer
 
 from . import __version__
-from .options import CriticalSpeedOptions, OrbitOptions, SearchOptions, option_help
+from .options import CriticalSpeedOptions, OrbitOptions, SearchOptions, option_field, option_help
 from .progress import counter_progress, progress_bar, run_progress
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
@@ -153,7 +152,7 @@ def _option(cls, name: str, *flags: str, default=..., extra: str = ""):
     """The command-line option of field ``name`` of the options dataclass ``cls``: its default and help
     (description and unit) from the field (:func:`railmbs.options.option`), flag ``--name-with-dashes``
     unless ``flags`` are given; ``extra`` is appended to the help."""
-    f = {f.name: f for f in fields(cls)}[name]
+    f = option_field(cls, name)
     return typer.Option(f.default if default is ... else default, *(flags or (f"--{name.replace('_', '-')}",)),
                         help=option_help(cls, name) + extra)
 

@@ -30,10 +30,15 @@ def option(default, unit: str | None, help: str, **kw):
     return field(default=default, metadata={"unit": unit, "help": help}, **kw)
 
 
+def option_field(cls, name: str):
+    """The field ``name`` of the options dataclass ``cls`` (default, and unit and help in its metadata)."""
+    return next(f for f in fields(cls) if f.name == name)
+
+
 def option_help(cls, name: str) -> str:
     """The command line's help of option ``name`` of the options dataclass ``cls``: its description
     and unit."""
-    meta = {f.name: f.metadata for f in fields(cls)}[name]
+    meta = option_field(cls, name).metadata
     return meta["help"] + (f" ({meta['unit']})" if meta.get("unit") else "")
 
 
@@ -168,10 +173,6 @@ class CriticalSpeedOptions:
         return {"rtol": self.rtol, "atol": self.atol, "output_step": 0.005, "solver": self.solver,
                 "max_step": step or self.step or (REFERENCE_STEP if self.solver == "implicit" else 0.01)}
 
-
-#: the unit of every numeric option of :class:`CriticalSpeedOptions` (for messages)
-OPTION_UNITS = MappingProxyType({f.name: f.metadata["unit"] for f in fields(CriticalSpeedOptions)
-                                 if f.metadata["unit"] is not None})
 
 SCALED_TOL = 1e-8  # Newton tolerance in scaled units (length scale 1 mm: 1e-11 m)
 MONODROMY = ("full", "subspace")

@@ -358,7 +358,7 @@ def test_search_options_of_the_commands_come_from_the_option_dataclasses():
     checked = 0
     for name in ("critical", "bifurcation"):
         for p in commands[name].params:
-            if p.name not in source or p.name in ("v_min", "v_max", "v_start", "speed_step") and name != "critical":
+            if p.name not in source or (name != "critical" and p.name in ("v_min", "v_max", "v_start", "speed_step")):
                 continue
             cls, f = source[p.name]
             assert p.help.startswith(option_help(cls, f.name)), (name, p.name)

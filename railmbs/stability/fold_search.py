@@ -38,10 +38,9 @@ from ..status import Status
 from .arclength import complete_multipliers, follow_branch
 from .branches import SETTLED_KINDS, Branch, OrbitSearch, branch_listing, lowest_stable
 from .events import analyse_branch
-from .orbit import settled_search
 from .seeding import seed_from_run, solve_at_speed
 from .shooting import OrbitProblem, SolveError
-from .stable_end import settle_end
+from .stable_end import settled_search
 
 LEAN = 10**9  # follow without multipliers (every LEAN-th orbit would have them)
 CONFIRM_SAMPLE = 2e-3  # s, output interval of the confirming run (the amplitude of a 2-8 Hz motion)
@@ -107,7 +106,7 @@ def _fold_search(prob: OrbitProblem, seeds: list, opt: OrbitOptions, progress) -
         return OrbitSearch(branches, float("nan"), Status.NOT_FOUND, f"{what}. Branches: {listing}", log, prob.runs,
                            prob.simulated)
     if not end.trusted and end.kind in SETTLED_KINDS:
-        return settled_search(branches, end, settle_end(prob, end, opt), listing, log, prob)
+        return settled_search(prob, branches, end, opt, listing, log)
     if not end.trusted:
         return OrbitSearch(branches, float(v), Status.UNRELIABLE,
                            f"v_n = {v:.3f} m/s, set by {what}, not a located fold. Branches: {listing}", log,

@@ -57,7 +57,7 @@ from .events import analyse_branch  # noqa: F401 - re-exported
 from .runs import CriticalSpeedOptions, disturbed_everywhere, start_disturbances
 from .seeding import seed_from_hopf, seed_from_run, solve_at_speed  # noqa: F401 - re-exported
 from .shooting import OrbitProblem, SolveError
-from .stable_end import settle_end
+from .stable_end import settled_search
 
 
 def orbit_search(model: Model, v_start: float, options: OrbitOptions | None = None, observe: str | None = None,
@@ -179,22 +179,13 @@ def _orbit_search(model: Model, v_start: float, options: OrbitOptions | None, ob
         return OrbitSearch(branches, float("nan"), Status.NOT_FOUND, f"{end.description}. Branches: {listing}", log,
                            runs, sim)
     if not end.trusted and end.kind in SETTLED_KINDS:
-        return settled_search(branches, end, settle_end(prob, end, opt), listing, log, prob)
+        return settled_search(prob, branches, end, opt, listing, log)
     status = Status.CONVERGED if end.trusted else Status.UNRELIABLE
     msg = f"v_n = {end.speed:.3f} m/s, set by {end.description}. Branches: {listing}"
     if not end.trusted:
         msg += (". The end of the stable part is not a located fold on reliable orbits, so this speed is not "
                 "a fold of the periodic branch")
     return OrbitSearch(branches, float(end.speed), status, msg, log, runs, sim)
-
-
-def settled_search(branches: list, end: StableEnd, settled, listing: str, log: list, prob: OrbitProblem) -> OrbitSearch:
-    """The search's result where runs decided what follows below ``end``
-    (:func:`railmbs.stability.stable_end.settle_end`'s ``settled``)."""
-    v = settled.v_nonlinear
-    head = f"v_n = {v:.3f} m/s" if np.isfinite(v) else "no v_n"
-    return OrbitSearch(branches, float(v), settled.status, f"{head}: {settled.message}. Branches: {listing}", log,
-                       prob.runs, prob.simulated, settled.resolution, settled.runs)
 
 
 def orbit_options_from(options: CriticalSpeedOptions, v_start: float, v_linear: float | None = None,

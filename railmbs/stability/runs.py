@@ -20,7 +20,7 @@ import numpy as np
 
 from .. import __version__
 from ..engine import Model, simulate
-from ..options import OPTION_UNITS, RAMP_REFINE, REFERENCE_STEP, SOLVERS, CriticalSpeedOptions  # noqa: F401 - re-exported
+from ..options import RAMP_REFINE, REFERENCE_STEP, SOLVERS, CriticalSpeedOptions  # noqa: F401 - re-exported
 from ..status import Status
 
 SUSTAIN_FRACTION = 0.5  # of its amplitude a hunting run must keep over t_sustain

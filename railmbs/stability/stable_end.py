@@ -31,7 +31,7 @@ import numpy as np
 from ..engine.flow import flow
 from ..options import OrbitOptions
 from ..status import Status
-from .branches import SETTLED_KINDS, SWITCH_KICK, StableEnd  # noqa: F401 - SETTLED_KINDS re-exported
+from .branches import SWITCH_KICK, OrbitSearch, StableEnd
 from .runs import classify, disturbed_everywhere
 from .shooting import OrbitProblem
 
@@ -165,3 +165,15 @@ def settle_end(prob: OrbitProblem, end: StableEnd, opt: OrbitOptions) -> Settled
                                     f"quasi-periodic, period-k or asymmetric), followed down by runs {dv:g} m/s "
                                     f"at a time: it hunts at {v_hunt:.2f} m/s ({a_hunt * 1e3:.3f} mm) and dies out "
                                     f"at {v:.2f} m/s, so v_n = {v_hunt:.2f} m/s by runs (to {dv:g} m/s)")
+
+
+def settled_search(prob: OrbitProblem, branches: list, end: StableEnd, opt: OrbitOptions, listing: str,
+                   log: list) -> OrbitSearch:
+    """The orbit search's result where ``end`` (the lowest stable end, of a kind in SETTLED_KINDS) is
+    decided by runs (:func:`settle_end`); ``listing``: the branches' one-line description, ``log``: the
+    seeds' record."""
+    settled = settle_end(prob, end, opt)
+    v = settled.v_nonlinear
+    head = f"v_n = {v:.3f} m/s" if np.isfinite(v) else "no v_n"
+    return OrbitSearch(branches, float(v), settled.status, f"{head}: {settled.message}. Branches: {listing}", log,
+                       prob.runs, prob.simulated, settled.resolution, settled.runs)
